@@ -1,0 +1,45 @@
+//! Drag build-up (eqs 1.42–1.45) and the control-surface drag increment (eq 1.68).
+
+/// Lock's drag-divergence offset as printed in eq 1.45 (exactly (0.1/80)^(1/3) = 0.107722;
+/// SPEC_NOTES §0 #15 keeps 0.1078 for conformance).
+pub const LOCK_OFFSET: f64 = 0.1078;
+
+/// Eq 1.45: critical Mach number M_crit = k_T − t/c − 0.1 |C_L| − 0.1078.
+/// |C_L| so that negative lift does not raise M_crit (SPEC_NOTES §2.5 decision).
+#[inline]
+pub fn critical_mach(korn_factor: f64, thickness_ratio: f64, lift_coefficient: f64) -> f64 {
+    korn_factor - thickness_ratio - 0.1 * lift_coefficient.abs() - LOCK_OFFSET
+}
+
+/// Eq 1.44 as corrected (SPEC_NOTES §0 #8): C_Dw = 20 · max(0, M − M_crit)⁴.
+#[inline]
+pub fn wave_drag_coefficient(mach: f64, critical_mach: f64) -> f64 {
+    let excess = (mach - critical_mach).max(0.0);
+    let squared = excess * excess;
+    20.0 * squared * squared
+}
+
+/// Eq 1.44 exactly as printed: 20 (M − M_crit)⁴, positive below M_crit too. Comparison only.
+pub fn wave_drag_coefficient_as_printed(mach: f64, critical_mach: f64) -> f64 {
+    20.0 * (mach - critical_mach).powi(4)
+}
+
+/// Eq 1.43: induced drag C_Di = C_L² / (π e A), with the product πe given directly.
+#[inline]
+pub fn induced_drag_coefficient(lift_coefficient: f64, pi_e: f64, aspect_ratio: f64) -> f64 {
+    lift_coefficient * lift_coefficient / (pi_e * aspect_ratio)
+}
+
+/// Eq 1.68 factor 1.7 (c_F/c)^1.38 (S_F/S); multiply by sin²δ for ΔC_D.
+#[inline]
+pub fn control_drag_factor(chord_ratio: f64, span_fraction: f64) -> f64 {
+    1.7 * chord_ratio.powf(1.38) * span_fraction
+}
+
+/// Eq 1.68: ΔC_D = 1.7 (c_F/c)^1.38 (S_F/S) sin²δ, with the factor from
+/// [`control_drag_factor`]. Even in δ.
+#[inline]
+pub fn control_drag_coefficient(drag_factor: f64, deflection_rad: f64) -> f64 {
+    let s = deflection_rad.sin();
+    drag_factor * s * s
+}

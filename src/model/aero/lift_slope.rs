@@ -1,0 +1,25 @@
+//! Lift-curve slopes (eqs 1.39–1.41).
+
+use std::f64::consts::PI;
+
+/// Eq 1.40: incompressible section lift-curve slope a_2D = 2π + 4.9 (t/c), per rad.
+/// (SPEC_NOTES §0 #16: no Mach number here; compressibility enters only via eq 1.41.)
+#[inline]
+pub fn section_lift_slope_per_rad(thickness_ratio: f64) -> f64 {
+    2.0 * PI + 4.9 * thickness_ratio
+}
+
+/// κ = a_2D / 2π, the section-slope ratio of eq 1.41.
+#[inline]
+pub fn section_slope_ratio(thickness_ratio: f64) -> f64 {
+    section_lift_slope_per_rad(thickness_ratio) / (2.0 * PI)
+}
+
+/// Eq 1.41, DATCOM lift-curve slope of an unswept wing:
+/// a = 2πA / (2 + √(4 + (A/κ)²(1 − M²))), per rad. Valid for M < 1 (callers guard).
+#[inline]
+pub fn wing_lift_slope_per_rad(aspect_ratio: f64, mach: f64, slope_ratio: f64) -> f64 {
+    let a_over_kappa = aspect_ratio / slope_ratio;
+    let beta_squared = 1.0 - mach * mach;
+    2.0 * PI * aspect_ratio / (2.0 + (4.0 + a_over_kappa * a_over_kappa * beta_squared).sqrt())
+}

@@ -1,0 +1,282 @@
+//! Aerodynamics block: wing/tail lift with downwash and its lag, drag, pitching moment,
+//! rolling moment from roll damping and ailerons, flaps (eqs 1.38–1.74).
+//!
+//! Evaluated in two phases around the α̇ algebraic loop (SPEC_NOTES §0 #9, §4 steps 3–12):
+//! [`lift_before_lag`] gives the lift without and per unit α̇; the executive solves the loop
+//! in closed form ([`crate::model::motion::alpha_dot_closed_form`]); [`forces`] completes
+//! forces and moments with that α̇.
+
+pub mod controls;
+pub mod downwash;
+pub mod drag;
+pub mod lift_distribution;
+pub mod lift_slope;
+
+use super::aircraft::{AircraftDefinition, DownwashLag, DragLift};
+use super::state::Controls;
+
+/// Everything of the aerodynamics that does not depend on the flight state, computed once
+/// per aircraft.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AeroConstants {
+    pub wing_area_m2: f64,
+    pub wing_span_m: f64,
+    pub wing_chord_m: f64,
+    pub wing_aspect_ratio: f64,
+    pub wing_thickness_ratio: f64,
+    /// κ_W = a_2D/2π of the wing section (eq 1.40).
+    pub wing_slope_ratio: f64,
+    pub tail_area_m2: f64,
+    pub tail_aspect_ratio: f64,
+    /// κ_T of the tail section.
+    pub tail_slope_ratio: f64,
+    /// l_W, m.
+    pub wing_ahead_of_cg_m: f64,
+    /// l_T, m.
+    pub tail_behind_cg_m: f64,
+    /// Length behind t′ = length/V of eq 1.51, m.
+    pub lag_length_m: f64,
+    /// ε_α of eq 1.52 (without the optional Mach factor).
+    pub downwash_gradient: f64,
+    /// a_W at M = 0, for the optional downwash Mach factor.
+    pub wing_slope_incompressible: f64,
+    pub downwash_mach_factor: bool,
+    pub tail_q_term: bool,
+    pub drag_lift: DragLift,
+    /// λ of eq 1.57.
+    pub uniform_fraction: f64,
+    /// I2(1), roll damping (eq 1.63 corrected).
+    pub second_moment: f64,
+    pub zero_lift_drag: f64,
+    pub pi_e: f64,
+    pub korn_factor: f64,
+    pub flap: ControlConstants,
+    pub aileron: ControlConstants,
+    pub tail_max_deflection_rad: f64,
+}
+
+/// Per control surface: α_δ, the span integral it covers, K_m, and its drag factor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlConstants {
+    /// α_δ of eq 1.70.
+    pub effectiveness: f64,
+    /// I0(η_O) − I0(η_I) for flaps, I1(η_O) − I1(η_I) for ailerons.
+    pub span_integral: f64,
+    /// K_m of eq 1.73.
+    pub moment_factor: f64,
+    /// 1.7 (c_F/c)^1.38 (S_F/S) of eq 1.68.
+    pub drag_factor: f64,
+    pub max_deflection_rad: f64,
+}
+
+impl AeroConstants {
+    /// Precomputes the state-independent parts of eqs 1.40–1.74 for a validated aircraft.
+    pub fn new(aircraft: &AircraftDefinition) -> Self {
+        let wing = &aircraft.wing;
+        let wing_span_m = wing.span_m();
+        let wing_aspect_ratio = wing.aspect_ratio();
+        let wing_slope_ratio = lift_slope::section_slope_ratio(wing.thickness_ratio);
+        let layout = &aircraft.layout;
+        let tail_behind_cg_m = aircraft.tail_behind_cg_m();
+        let k_a = downwash::aspect_ratio_factor(wing_aspect_ratio);
+        let k_t = downwash::tail_position_factor(layout.wing_to_tail_m, layout.tail_height_m, wing_span_m);
+        let uniform_fraction = lift_distribution::uniform_fraction(lift_distribution::planform_parameter(
+            wing_aspect_ratio,
+            wing_slope_ratio,
+        ));
+        let control = |surface: &super::aircraft::ControlSurfaceDefinition, order: u32| ControlConstants {
+            effectiveness: controls::flap_effectiveness(surface.chord_ratio),
+            span_integral: lift_distribution::lift_integral_span(order, surface.inner_eta, surface.outer_eta, uniform_fraction),
+            moment_factor: controls::moment_factor(surface.chord_ratio),
+            drag_factor: drag::control_drag_factor(surface.chord_ratio, surface.outer_eta - surface.inner_eta),
+            max_deflection_rad: surface.max_deflection_rad,
+        };
+        let options = &aircraft.options;
+        AeroConstants {
+            wing_area_m2: wing.area_m2,
+            wing_span_m,
+            wing_chord_m: wing.chord_m(),
+            wing_aspect_ratio,
+            wing_thickness_ratio: wing.thickness_ratio,
+            wing_slope_ratio,
+            tail_area_m2: aircraft.tail.area_m2,
+            tail_aspect_ratio: aircraft.tail.aspect_ratio(),
+            tail_slope_ratio: lift_slope::section_slope_ratio(aircraft.tail.thickness_ratio),
+            wing_ahead_of_cg_m: layout.wing_ahead_of_cg_m,
+            tail_behind_cg_m,
+            lag_length_m: match options.downwash_lag {
+                DownwashLag::WingToTail => layout.wing_to_tail_m,
+                DownwashLag::CgToTail => tail_behind_cg_m,
+            },
+            downwash_gradient: downwash::downwash_gradient(k_a, k_t),
+            wing_slope_incompressible: lift_slope::wing_lift_slope_per_rad(wing_aspect_ratio, 0.0, wing_slope_ratio),
+            downwash_mach_factor: options.downwash_mach_factor,
+            tail_q_term: options.tail_q_term,
+            drag_lift: options.drag_lift,
+            uniform_fraction,
+            second_moment: lift_distribution::lift_integral(2, 1.0, uniform_fraction),
+            zero_lift_drag: aircraft.drag.zero_lift,
+            pi_e: aircraft.drag.pi_e,
+            korn_factor: aircraft.drag.korn_factor,
+            flap: control(&aircraft.flap, 0),
+            aileron: control(&aircraft.aileron, 1),
+            tail_max_deflection_rad: aircraft.tail_max_deflection_rad,
+        }
+    }
+
+    /// Neutral point l_W,np = S_T l a′_T / (S_W a_W + S_T a′_T) at a Mach number, m ahead of
+    /// the CG measured like l_W (SPEC_NOTES §6, §8-I15).
+    pub fn neutral_point_m(&self, mach: f64) -> f64 {
+        let wing_slope = lift_slope::wing_lift_slope_per_rad(self.wing_aspect_ratio, mach, self.wing_slope_ratio);
+        let tail_slope = lift_slope::wing_lift_slope_per_rad(self.tail_aspect_ratio, mach, self.tail_slope_ratio);
+        let tail_slope_eff = tail_slope * (1.0 - self.downwash_gradient_at(wing_slope));
+        let length = self.wing_ahead_of_cg_m + self.tail_behind_cg_m;
+        self.tail_area_m2 * length * tail_slope_eff / (self.wing_area_m2 * wing_slope + self.tail_area_m2 * tail_slope_eff)
+    }
+
+    /// ε_α, with the DATCOM Mach factor a_W(M)/a_W(0) when that option is on.
+    #[inline]
+    pub fn downwash_gradient_at(&self, wing_slope_per_rad: f64) -> f64 {
+        if self.downwash_mach_factor {
+            self.downwash_gradient * wing_slope_per_rad / self.wing_slope_incompressible
+        } else {
+            self.downwash_gradient
+        }
+    }
+}
+
+/// Inputs of the Aerodynamics block (Figure 1.17: ρ via Q, V, M_N, α, p, q, controls).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AeroInputs {
+    pub dynamic_pressure_pa: f64,
+    pub mach: f64,
+    pub true_airspeed_mps: f64,
+    pub alpha_rad: f64,
+    pub roll_rate_radps: f64,
+    pub pitch_rate_radps: f64,
+    pub controls: Controls,
+}
+
+/// Control deflections after clamping to the aircraft's limits.
+#[inline]
+fn limited(deflection_rad: f64, limit_rad: f64) -> f64 {
+    deflection_rad.clamp(-limit_rad, limit_rad)
+}
+
+/// Phase 1 (SPEC_NOTES §4 steps 3–8): lift coefficients before the downwash lag.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LiftBeforeLag {
+    /// a_W, per rad (eq 1.41).
+    pub wing_slope_per_rad: f64,
+    /// a_T, per rad (eq 1.41).
+    pub tail_slope_per_rad: f64,
+    /// C_LW = a_W α + ΔC_L,F (eqs 1.48, 1.72).
+    pub wing_lift_coefficient: f64,
+    /// ΔC_M,F about the wing quarter-chord (eq 1.74 corrected).
+    pub flap_moment_coefficient: f64,
+    /// C_LT0 = a_T(1 − ε_α)α + a_T δ_T (+ a_T q l_T/V with the tail q option) (eq 1.53).
+    pub tail_lift_coefficient_no_lag: f64,
+    /// C_LT,α̇ = a_T t′ ε_α, per rad/s (eq 1.53).
+    pub tail_lift_per_alpha_dot: f64,
+    /// L0 = Q(S_W C_LW + S_T C_LT0), N.
+    pub lift_no_lag_n: f64,
+    /// L_α̇ = Q S_T C_LT,α̇, N per rad/s.
+    pub lift_per_alpha_dot: f64,
+}
+
+/// Aerodynamics phase 1: SPEC_NOTES §4 steps 3–8.
+#[inline]
+pub fn lift_before_lag(constants: &AeroConstants, inputs: &AeroInputs) -> LiftBeforeLag {
+    let c = constants;
+    let mach = inputs.mach;
+    let wing_slope_per_rad = lift_slope::wing_lift_slope_per_rad(c.wing_aspect_ratio, mach, c.wing_slope_ratio);
+    let tail_slope_per_rad = lift_slope::wing_lift_slope_per_rad(c.tail_aspect_ratio, mach, c.tail_slope_ratio);
+    let downwash_gradient = c.downwash_gradient_at(wing_slope_per_rad);
+    let flap_rad = limited(inputs.controls.flap_rad, c.flap.max_deflection_rad);
+    let flap_lift = controls::flap_lift_increment(wing_slope_per_rad, c.flap.effectiveness, flap_rad, c.flap.span_integral);
+    let wing_lift_coefficient = wing_slope_per_rad * inputs.alpha_rad + flap_lift;
+    let tail_rad = limited(inputs.controls.tail_rad, c.tail_max_deflection_rad);
+    let mut tail_alpha = (1.0 - downwash_gradient) * inputs.alpha_rad + tail_rad;
+    if c.tail_q_term {
+        tail_alpha += inputs.pitch_rate_radps * c.tail_behind_cg_m / inputs.true_airspeed_mps;
+    }
+    let tail_lift_coefficient_no_lag = tail_slope_per_rad * tail_alpha;
+    // Eq 1.51: t′ = l/V (or l_T/V); the lag term is +t′ ε_α α̇.
+    let lag_time_s = c.lag_length_m / inputs.true_airspeed_mps;
+    let tail_lift_per_alpha_dot = tail_slope_per_rad * lag_time_s * downwash_gradient;
+    let qbar = inputs.dynamic_pressure_pa;
+    LiftBeforeLag {
+        wing_slope_per_rad,
+        tail_slope_per_rad,
+        wing_lift_coefficient,
+        flap_moment_coefficient: controls::flap_moment_increment(c.flap.moment_factor, flap_lift),
+        tail_lift_coefficient_no_lag,
+        tail_lift_per_alpha_dot,
+        lift_no_lag_n: qbar * (c.wing_area_m2 * wing_lift_coefficient + c.tail_area_m2 * tail_lift_coefficient_no_lag),
+        lift_per_alpha_dot: qbar * c.tail_area_m2 * tail_lift_per_alpha_dot,
+    }
+}
+
+/// Outputs of the Aerodynamics block (Table 1.2: L, D, M, K) and the coefficients behind them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AeroOutputs {
+    pub lift_n: f64,
+    pub drag_n: f64,
+    /// M: pitching moment about the CG, N·m (> 0 nose up).
+    pub pitching_moment_nm: f64,
+    /// K: rolling moment about V, N·m (> 0 right wing down).
+    pub rolling_moment_nm: f64,
+    /// C_L = L/(Q S_W), total.
+    pub lift_coefficient: f64,
+    pub drag_coefficient: f64,
+    pub wing_lift_coefficient: f64,
+    pub tail_lift_coefficient: f64,
+    pub critical_mach: f64,
+    /// C_K, reference S_W b_W/2.
+    pub roll_coefficient: f64,
+}
+
+/// Aerodynamics phase 2 (SPEC_NOTES §4 steps 9–12): forces and moments with the loop's α̇.
+#[inline]
+pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeLag, alpha_dot_radps: f64) -> AeroOutputs {
+    let c = constants;
+    let qbar = inputs.dynamic_pressure_pa;
+    let tail_lift_coefficient = lift.tail_lift_coefficient_no_lag + lift.tail_lift_per_alpha_dot * alpha_dot_radps;
+    // Eq 1.46.
+    let lift_n = qbar * (c.wing_area_m2 * lift.wing_lift_coefficient + c.tail_area_m2 * tail_lift_coefficient);
+    let lift_coefficient = lift_n / (qbar * c.wing_area_m2);
+    let polar_lift = match c.drag_lift {
+        DragLift::Total => lift_coefficient,
+        DragLift::Wing => lift.wing_lift_coefficient,
+    };
+    // Eqs 1.42–1.45 and 1.68 (flaps and ailerons).
+    let critical_mach = drag::critical_mach(c.korn_factor, c.wing_thickness_ratio, polar_lift);
+    let flap_rad = limited(inputs.controls.flap_rad, c.flap.max_deflection_rad);
+    let aileron_rad = limited(inputs.controls.aileron_rad, c.aileron.max_deflection_rad);
+    let drag_coefficient = c.zero_lift_drag
+        + drag::induced_drag_coefficient(polar_lift, c.pi_e, c.wing_aspect_ratio)
+        + drag::wave_drag_coefficient(inputs.mach, critical_mach)
+        + drag::control_drag_coefficient(c.flap.drag_factor, flap_rad)
+        + drag::control_drag_coefficient(c.aileron.drag_factor, aileron_rad);
+    // Eq 1.47 plus the flap moment of eq 1.74 (SPEC_NOTES §2.6 gap).
+    let pitching_moment_nm = qbar
+        * (c.wing_area_m2 * c.wing_ahead_of_cg_m * lift.wing_lift_coefficient
+            - c.tail_area_m2 * c.tail_behind_cg_m * tail_lift_coefficient
+            + c.wing_area_m2 * c.wing_chord_m * lift.flap_moment_coefficient);
+    // Eqs 1.61–1.63 (corrected) and 1.72: roll damping and aileron.
+    let reduced_roll_rate = c.wing_span_m * inputs.roll_rate_radps / (2.0 * inputs.true_airspeed_mps);
+    let roll_coefficient = lift_distribution::roll_damping_coefficient(lift.wing_slope_per_rad, reduced_roll_rate, c.second_moment)
+        + controls::aileron_roll_increment(lift.wing_slope_per_rad, c.aileron.effectiveness, aileron_rad, c.aileron.span_integral);
+    AeroOutputs {
+        lift_n,
+        drag_n: qbar * c.wing_area_m2 * drag_coefficient,
+        pitching_moment_nm,
+        rolling_moment_nm: qbar * c.wing_area_m2 * 0.5 * c.wing_span_m * roll_coefficient,
+        lift_coefficient,
+        drag_coefficient,
+        wing_lift_coefficient: lift.wing_lift_coefficient,
+        tail_lift_coefficient,
+        critical_mach,
+        roll_coefficient,
+    }
+}

@@ -1,0 +1,123 @@
+//! Airspeeds (eqs 1.75–1.79): equivalent and calibrated airspeed, impact pressure, pitot
+//! stagnation pressure and temperature, and the inverse conversions used to set up a flight.
+//!
+//! Subsonic only (eq 1.78 is the isentropic pitot relation); callers keep M < 1.
+
+use super::environment::{Atmosphere, GAMMA_AIR, P0_PA, R_AIR, T0_K};
+
+/// γ/(γ − 1) = 3.5 for air.
+const GAMMA_OVER_GM1: f64 = GAMMA_AIR / (GAMMA_AIR - 1.0);
+/// (γ − 1)/2 = 0.2 for air.
+const HALF_GM1: f64 = (GAMMA_AIR - 1.0) / 2.0;
+
+/// Eq 1.75: equivalent airspeed V_EAS = V √σ, m/s.
+#[inline]
+pub fn equivalent_airspeed_mps(true_airspeed_mps: f64, atmosphere: &Atmosphere) -> f64 {
+    true_airspeed_mps * atmosphere.sigma_rel.sqrt()
+}
+
+/// Eq 1.79: stagnation temperature ratio T′/T = 1 + (γ−1)/2 M².
+#[inline]
+pub fn stagnation_temperature_ratio(mach: f64) -> f64 {
+    1.0 + HALF_GM1 * mach * mach
+}
+
+/// Eq 1.78: stagnation (pitot) pressure ratio P′/P = (1 + (γ−1)/2 M²)^(γ/(γ−1)), subsonic.
+#[inline]
+pub fn stagnation_pressure_ratio(mach: f64) -> f64 {
+    stagnation_temperature_ratio(mach).powf(GAMMA_OVER_GM1)
+}
+
+/// Eq 1.77: impact pressure Q_c = P′ − P, Pa.
+#[inline]
+pub fn impact_pressure_pa(mach: f64, static_pressure_pa: f64) -> f64 {
+    static_pressure_pa * (stagnation_pressure_ratio(mach) - 1.0)
+}
+
+/// Eq 1.76 **as corrected** (SPEC_NOTES §0 #6): the "−1" inside the root is restored,
+/// V_CAS = √( 2γ/(γ−1) · R T0 · [ (Q_c/P0 + 1)^((γ−1)/γ) − 1 ] ), m/s.
+/// At sea level this returns V exactly; at Q_c = 0 it returns 0.
+#[inline]
+pub fn calibrated_airspeed_from_impact_pressure_mps(impact_pressure_pa: f64) -> f64 {
+    let bracket = (impact_pressure_pa / P0_PA + 1.0).powf(1.0 / GAMMA_OVER_GM1) - 1.0;
+    (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K * bracket).sqrt()
+}
+
+/// Eq 1.76 exactly as printed (no "−1"; gives 760.92 m/s at V = 0). Kept only so the
+/// misprint can be reproduced and compared; never used by the model.
+pub fn calibrated_airspeed_as_printed_mps(impact_pressure_pa: f64) -> f64 {
+    let bracket = (impact_pressure_pa / P0_PA + 1.0).powf(1.0 / GAMMA_OVER_GM1);
+    (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K * bracket).sqrt()
+}
+
+/// All airspeeds and pitot quantities at one flight condition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Airspeeds {
+    pub true_airspeed_mps: f64,
+    pub mach: f64,
+    pub equivalent_airspeed_mps: f64,
+    pub calibrated_airspeed_mps: f64,
+    /// Dynamic pressure q̄ = ρV²/2, Pa (eq 1.38).
+    pub dynamic_pressure_pa: f64,
+    pub impact_pressure_pa: f64,
+    pub stagnation_pressure_pa: f64,
+    pub stagnation_temperature_k: f64,
+}
+
+/// Eqs 1.75–1.79 at a true airspeed in a given atmosphere.
+pub fn airspeeds(true_airspeed_mps: f64, atmosphere: &Atmosphere) -> Airspeeds {
+    let mach = true_airspeed_mps / atmosphere.speed_of_sound_mps;
+    let impact = impact_pressure_pa(mach, atmosphere.pressure_pa);
+    Airspeeds {
+        true_airspeed_mps,
+        mach,
+        equivalent_airspeed_mps: equivalent_airspeed_mps(true_airspeed_mps, atmosphere),
+        calibrated_airspeed_mps: calibrated_airspeed_from_impact_pressure_mps(impact),
+        dynamic_pressure_pa: 0.5 * atmosphere.density_kgpm3 * true_airspeed_mps * true_airspeed_mps,
+        impact_pressure_pa: impact,
+        stagnation_pressure_pa: atmosphere.pressure_pa + impact,
+        stagnation_temperature_k: atmosphere.temperature_k * stagnation_temperature_ratio(mach),
+    }
+}
+
+/// How a user states a speed when setting up a flight.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedSpec {
+    /// True airspeed, m/s.
+    Tas(f64),
+    /// Equivalent airspeed, m/s.
+    Eas(f64),
+    /// Calibrated airspeed, m/s.
+    Cas(f64),
+    /// Mach number.
+    Mach(f64),
+}
+
+/// Inverse of eq 1.76: impact pressure from a calibrated airspeed, Pa.
+#[inline]
+pub fn impact_pressure_from_calibrated_pa(calibrated_airspeed_mps: f64) -> f64 {
+    let bracket = calibrated_airspeed_mps * calibrated_airspeed_mps / (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K);
+    P0_PA * ((1.0 + bracket).powf(GAMMA_OVER_GM1) - 1.0)
+}
+
+/// Inverse of eqs 1.77–1.78: Mach number from impact pressure and static pressure.
+#[inline]
+pub fn mach_from_impact_pressure(impact_pressure_pa: f64, static_pressure_pa: f64) -> f64 {
+    let ratio = (impact_pressure_pa / static_pressure_pa + 1.0).powf(1.0 / GAMMA_OVER_GM1);
+    ((ratio - 1.0) / HALF_GM1).sqrt()
+}
+
+/// Converts a speed given as TAS, EAS, CAS or Mach to true airspeed at an atmosphere, m/s.
+/// Inverts eqs 1.75–1.78 in closed form.
+pub fn true_airspeed_mps(speed: SpeedSpec, atmosphere: &Atmosphere) -> f64 {
+    match speed {
+        SpeedSpec::Tas(tas) => tas,
+        SpeedSpec::Eas(eas) => eas / atmosphere.sigma_rel.sqrt(),
+        SpeedSpec::Mach(mach) => mach * atmosphere.speed_of_sound_mps,
+        SpeedSpec::Cas(cas) => {
+            let qc = impact_pressure_from_calibrated_pa(cas);
+            mach_from_impact_pressure(qc, atmosphere.pressure_pa) * atmosphere.speed_of_sound_mps
+        }
+    }
+}

@@ -1,0 +1,188 @@
+//! Flight Environment block: the ISA atmosphere to 20 km and gravity (eqs 1.10–1.17,
+//! Table 1.1).
+//!
+//! Pure functions of altitude; no ECS type lives here. Inputs are SI (metres), outputs SI.
+//! The state integrates *geometric* altitude h (eq 1.9); every atmosphere call converts it
+//! to *geopotential* H first (eq 1.12, SPEC_NOTES §0 #11).
+
+/// Table 1.1: ISA nominal Earth radius for the geopotential conversion, m.
+/// (This is the ISA's 6 356 766 m, not the mean radius the text mentions.)
+pub const EARTH_RADIUS_M: f64 = 6_356_766.0;
+/// Table 1.1: standard gravitational acceleration, m/s².
+pub const G0_MPS2: f64 = 9.806_65;
+/// Table 1.1: specific gas constant of air, J/(kg·K).
+pub const R_AIR: f64 = 287.052_87;
+/// Table 1.1: ratio of specific heats of air (the chapter's γ, not a flight-path angle).
+pub const GAMMA_AIR: f64 = 1.4;
+/// Table 1.1: sea-level pressure, Pa.
+pub const P0_PA: f64 = 101_325.0;
+/// Table 1.1: tropopause pressure as printed, Pa.
+pub const P1_PA: f64 = 22_632.0;
+/// Table 1.1: sea-level temperature, K.
+pub const T0_K: f64 = 288.15;
+/// Table 1.1: tropopause (stratosphere) temperature, K.
+pub const T1_K: f64 = 216.65;
+/// Table 1.1: tropospheric lapse rate L01, K/m.
+pub const LAPSE_K_PER_M: f64 = -0.0065;
+/// Tropopause geopotential altitude, m: (T1 − T0)/L01 = 11 000 exactly.
+pub const TROPOPAUSE_M: f64 = 11_000.0;
+/// Upper limit of the model (eq 1.10 is defined to H = 20 km), geopotential m.
+pub const MAX_GEOPOTENTIAL_M: f64 = 20_000.0;
+/// Sea-level density derived as P0/(R T0) = 1.225 000 02 kg/m³ (Table 1.1 rounds to 1.225).
+pub const RHO0_KGPM3: f64 = P0_PA / (R_AIR * T0_K);
+/// Eq 1.14a exponent −g0/(R L01) = 5.255 879 81.
+pub const TROPO_EXPONENT: f64 = -G0_MPS2 / (R_AIR * LAPSE_K_PER_M);
+/// Eq 1.14b scale g0/(R T1) = 1.576 885 24e-4 per metre.
+pub const STRATO_SCALE_PER_M: f64 = G0_MPS2 / (R_AIR * T1_K);
+
+/// Sea-level speed of sound a0 = √(γ R T0) = 340.293 988 m/s (eq 1.15 at T0). A literal
+/// because `sqrt` is not `const`; a unit test checks it against √(γ R T0) bit for bit.
+pub const A0_MPS: f64 = 340.293_988_026_089;
+
+/// How gravity varies with height (SPEC_NOTES §0 #12, §3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GravityModel {
+    /// g = g0 everywhere (default).
+    #[default]
+    Constant,
+    /// g = g0 (r0/(r0 + h))², consistent with eq 1.12: V²/2 + g0 H is then the exact energy.
+    InverseSquare,
+}
+
+/// Which tropopause pressure feeds eq 1.14b (SPEC_NOTES §2.2, §5.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TropopausePressure {
+    /// P1 = 22 632 Pa as printed in Table 1.1 (a −0.0401 Pa step at 11 km). Default.
+    #[default]
+    Printed,
+    /// P1 = P0 (T1/T0)^5.2559 = 22 632.0401 Pa: pressure continuous at 11 km.
+    Derived,
+}
+
+/// Options of the environment block.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvironmentOptions {
+    pub gravity: GravityModel,
+    pub tropopause_pressure: TropopausePressure,
+}
+
+/// The static air at one altitude with the referred ratios of eqs 1.16–1.17.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Atmosphere {
+    /// Geopotential altitude H the state was evaluated at, m.
+    pub geopotential_altitude_m: f64,
+    /// Static temperature T, K (eq 1.10).
+    pub temperature_k: f64,
+    /// Static pressure P, Pa (eq 1.14).
+    pub pressure_pa: f64,
+    /// Density ρ = P/(R T), kg/m³ (eq 1.13).
+    pub density_kgpm3: f64,
+    /// Speed of sound a = √(γ R T), m/s (eq 1.15).
+    pub speed_of_sound_mps: f64,
+    /// Relative pressure δ = P/P0 (eq 1.16).
+    pub delta_rel: f64,
+    /// Relative temperature θ = T/T0 (eq 1.16).
+    pub theta_rel: f64,
+    /// Relative density σ = ρ/ρ0 = δ/θ (eq 1.17).
+    pub sigma_rel: f64,
+}
+
+/// Outputs of the Flight Environment block (Table 1.2: δ, θ, ρ, g).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvironmentOutputs {
+    pub atmosphere: Atmosphere,
+    /// Gravitational acceleration g used in eq 1.7, m/s².
+    pub gravity_mps2: f64,
+}
+
+/// Eq 1.12: geopotential altitude H = r0 h/(r0 + h) from geometric h, both in m.
+#[inline]
+pub fn geopotential_from_geometric_m(geometric_m: f64) -> f64 {
+    EARTH_RADIUS_M * geometric_m / (EARTH_RADIUS_M + geometric_m)
+}
+
+/// Eq 1.12 inverse: geometric altitude h = r0 H/(r0 − H) from geopotential H, both in m.
+#[inline]
+pub fn geometric_from_geopotential_m(geopotential_m: f64) -> f64 {
+    EARTH_RADIUS_M * geopotential_m / (EARTH_RADIUS_M - geopotential_m)
+}
+
+/// Gravity at geometric height h for the chosen model, m/s² (SPEC_NOTES §3).
+#[inline]
+pub fn gravity_mps2(geometric_m: f64, model: GravityModel) -> f64 {
+    match model {
+        GravityModel::Constant => G0_MPS2,
+        GravityModel::InverseSquare => {
+            let ratio = EARTH_RADIUS_M / (EARTH_RADIUS_M + geometric_m);
+            G0_MPS2 * ratio * ratio
+        }
+    }
+}
+
+/// Eq 1.10: ISA temperature at geopotential H, K: max(T0 + L01 H, T1).
+#[inline]
+pub fn temperature_k(geopotential_m: f64) -> f64 {
+    (T0_K + LAPSE_K_PER_M * geopotential_m).max(T1_K)
+}
+
+/// Eq 1.14: ISA pressure at geopotential H, Pa. Troposphere (H ≤ 11 km):
+/// P0 (T/T0)^(−g0/(R L01)); stratosphere: P1 exp[−g0 (H − 11 000)/(R T1)].
+#[inline]
+pub fn pressure_pa(geopotential_m: f64, tropopause: TropopausePressure) -> f64 {
+    if geopotential_m <= TROPOPAUSE_M {
+        let theta = (T0_K + LAPSE_K_PER_M * geopotential_m) / T0_K;
+        P0_PA * theta.powf(TROPO_EXPONENT)
+    } else {
+        let p1 = match tropopause {
+            TropopausePressure::Printed => P1_PA,
+            TropopausePressure::Derived => derived_tropopause_pressure_pa(),
+        };
+        p1 * (-STRATO_SCALE_PER_M * (geopotential_m - TROPOPAUSE_M)).exp()
+    }
+}
+
+/// P1 derived from eq 1.14a at 11 km: P0 (T1/T0)^5.2559 = 22 632.0401 Pa.
+pub fn derived_tropopause_pressure_pa() -> f64 {
+    P0_PA * (T1_K / T0_K).powf(TROPO_EXPONENT)
+}
+
+/// Eqs 1.10–1.17 at a geopotential altitude. The caller guarantees 0 ≤ H ≤ 20 km; outside,
+/// the formulas are evaluated as they stand (the engine flags validity separately).
+#[inline]
+pub fn atmosphere_at_geopotential(geopotential_m: f64, tropopause: TropopausePressure) -> Atmosphere {
+    let temperature_k = temperature_k(geopotential_m);
+    let pressure_pa = pressure_pa(geopotential_m, tropopause);
+    let density_kgpm3 = pressure_pa / (R_AIR * temperature_k);
+    let theta_rel = temperature_k / T0_K;
+    let delta_rel = pressure_pa / P0_PA;
+    Atmosphere {
+        geopotential_altitude_m: geopotential_m,
+        temperature_k,
+        pressure_pa,
+        density_kgpm3,
+        speed_of_sound_mps: (GAMMA_AIR * R_AIR * temperature_k).sqrt(),
+        delta_rel,
+        theta_rel,
+        sigma_rel: delta_rel / theta_rel,
+    }
+}
+
+/// The Flight Environment block: geometric altitude h (the state) → atmosphere and g.
+/// SPEC_NOTES §4 step 1.
+#[inline]
+pub fn evaluate(geometric_m: f64, options: &EnvironmentOptions) -> EnvironmentOutputs {
+    let geopotential_m = geopotential_from_geometric_m(geometric_m);
+    EnvironmentOutputs {
+        atmosphere: atmosphere_at_geopotential(geopotential_m, options.tropopause_pressure),
+        gravity_mps2: gravity_mps2(geometric_m, options.gravity),
+    }
+}
+
+/// Eq 1.15: Mach number M_N = V/a.
+#[inline]
+pub fn mach_number(true_airspeed_mps: f64, speed_of_sound_mps: f64) -> f64 {
+    true_airspeed_mps / speed_of_sound_mps
+}

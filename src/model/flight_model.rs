@@ -1,0 +1,159 @@
+//! The executive of the Simple Flight Model (Figure 1.17, eqs 1.80–1.81): it orders the
+//! blocks of one derivative evaluation exactly as SPEC_NOTES §4 and nothing else.
+//!
+//! `physics` is G of eq 1.80 ((v, y) from (u, x)); `dynamics` is H of eq 1.81 (ẋ from
+//! (v, x)). The engine, trim, linearisation and tests all call these.
+
+use super::aero::{self, AeroConstants, AeroInputs, AeroOutputs};
+use super::aircraft::{AircraftDefinition, AircraftError};
+use super::environment::{self, EnvironmentOptions, EnvironmentOutputs};
+use super::motion::{self, FlightPathTrig, Interface, MotionConstants};
+use super::propulsion::{self, EngineDefinition, PropulsionInputs, PropulsionOutputs};
+use super::state::{Controls, State};
+
+/// One aircraft, ready to evaluate: the definition's numbers with every state-independent
+/// quantity precomputed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightModel {
+    pub environment: EnvironmentOptions,
+    pub engine: EngineDefinition,
+    pub aero: AeroConstants,
+    pub motion: MotionConstants,
+}
+
+/// The visible outputs y (Table 1.2 plus the gaps SPEC_NOTES §2.10 lists).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outputs {
+    pub environment: EnvironmentOutputs,
+    /// M_N (eq 1.15).
+    pub mach: f64,
+    /// Q = ρV²/2, Pa (eq 1.38).
+    pub dynamic_pressure_pa: f64,
+    pub aero: AeroOutputs,
+    pub propulsion: PropulsionOutputs,
+    /// α̇ from the closed-form loop, rad/s.
+    pub alpha_dot_radps: f64,
+}
+
+/// G's result: the interface v and the outputs y.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Physics {
+    pub interface: Interface,
+    pub outputs: Outputs,
+}
+
+/// One full evaluation: y and ẋ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evaluation {
+    pub outputs: Outputs,
+    pub interface: Interface,
+    pub derivative: State,
+}
+
+impl FlightModel {
+    /// Validates the definition and precomputes its constants.
+    pub fn new(aircraft: &AircraftDefinition) -> Result<Self, AircraftError> {
+        aircraft.validate()?;
+        Ok(FlightModel {
+            environment: aircraft.options.environment,
+            engine: aircraft.engine,
+            aero: AeroConstants::new(aircraft),
+            motion: MotionConstants {
+                mass_kg: aircraft.mass_kg,
+                roll_inertia_kgm2: aircraft.roll_inertia_kgm2,
+                pitch_inertia_kgm2: aircraft.pitch_inertia_kgm2,
+                bank_kinematics: aircraft.options.bank_kinematics,
+            },
+        })
+    }
+
+    /// G (eq 1.80), SPEC_NOTES §4 steps 1–13.
+    #[inline]
+    pub fn physics(&self, x: &State, u: &Controls) -> Physics {
+        self.physics_with_trig(x, u, &FlightPathTrig::new(x))
+    }
+
+    #[inline]
+    fn physics_with_trig(&self, x: &State, u: &Controls, trig: &FlightPathTrig) -> Physics {
+        // Steps 1–2: environment, Q, M_N.
+        let environment = environment::evaluate(x.altitude_m, &self.environment);
+        let atmosphere = &environment.atmosphere;
+        let airspeed = x.airspeed_mps;
+        let mach = environment::mach_number(airspeed, atmosphere.speed_of_sound_mps);
+        let dynamic_pressure_pa = 0.5 * atmosphere.density_kgpm3 * airspeed * airspeed;
+        // Steps 3–8: lift before the downwash lag.
+        let aero_inputs = AeroInputs {
+            dynamic_pressure_pa,
+            mach,
+            true_airspeed_mps: airspeed,
+            alpha_rad: x.alpha_rad,
+            roll_rate_radps: x.roll_rate_radps,
+            pitch_rate_radps: x.pitch_rate_radps,
+            controls: *u,
+        };
+        let lift = aero::lift_before_lag(&self.aero, &aero_inputs);
+        // Step 9: the α̇ loop in closed form.
+        let gravity = environment.gravity_mps2;
+        let mass_airspeed = self.motion.mass_kg * airspeed;
+        let alpha_dot_radps = motion::alpha_dot_closed_form(
+            x.pitch_rate_radps,
+            lift.lift_no_lag_n,
+            lift.lift_per_alpha_dot,
+            mass_airspeed,
+            gravity,
+            airspeed,
+            trig,
+        );
+        // Steps 10–12: forces and moments.
+        let aero = aero::forces(&self.aero, &aero_inputs, &lift, alpha_dot_radps);
+        // Step 13: propulsion.
+        let propulsion = propulsion::evaluate(
+            &PropulsionInputs {
+                speed: x.engine_speed,
+                mach,
+                delta_rel: atmosphere.delta_rel,
+                theta_rel: atmosphere.theta_rel,
+                sigma_rel: atmosphere.sigma_rel,
+            },
+            &self.engine,
+        );
+        Physics {
+            interface: Interface {
+                lift_n: aero.lift_n,
+                drag_n: aero.drag_n,
+                pitching_moment_nm: aero.pitching_moment_nm,
+                rolling_moment_nm: aero.rolling_moment_nm,
+                thrust_n: propulsion.thrust_total_n,
+                gravity_mps2: gravity,
+                engine_speed_demand: propulsion::speed_demand(u.fuel_demand),
+            },
+            outputs: Outputs { environment, mach, dynamic_pressure_pa, aero, propulsion, alpha_dot_radps },
+        }
+    }
+
+    /// H (eq 1.81), SPEC_NOTES §4 step 14.
+    #[inline]
+    pub fn dynamics(&self, v: &Interface, x: &State) -> State {
+        motion::state_derivative(&self.motion, &self.engine, v, x, &FlightPathTrig::new(x))
+    }
+
+    /// G then H: outputs and the state derivative, with the trigonometry shared.
+    #[inline]
+    pub fn evaluate(&self, x: &State, u: &Controls) -> Evaluation {
+        let trig = FlightPathTrig::new(x);
+        let physics = self.physics_with_trig(x, u, &trig);
+        let derivative = motion::state_derivative(&self.motion, &self.engine, &physics.interface, x, &trig);
+        Evaluation { outputs: physics.outputs, interface: physics.interface, derivative }
+    }
+
+    /// ẋ = f(x, u).
+    #[inline]
+    pub fn derivative(&self, x: &State, u: &Controls) -> State {
+        self.evaluate(x, u).derivative
+    }
+
+    /// Weight W = m g at an altitude, N.
+    pub fn weight_n(&self, altitude_m: f64) -> f64 {
+        self.motion.mass_kg * environment::gravity_mps2(altitude_m, self.environment.gravity)
+    }
+}

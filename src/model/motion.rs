@@ -1,0 +1,148 @@
+//! Motion block: flight-path equations of motion with bank-to-turn (eqs 1.1–1.9), the
+//! dynamics H of eq 1.81 together with the engine state equation (eq 1.37).
+//!
+//! Sign conventions of SPEC_NOTES §1: γ2 > 0 climbs, γ1 > 0 is right wing down, h is up.
+
+use super::aircraft::BankKinematics;
+use super::propulsion::{self, EngineDefinition};
+use super::state::State;
+
+/// The physics/dynamics interface v of eqs 1.80–1.81: everything H needs besides x.
+/// (SPEC_NOTES §2.10: v = (L, D, M, K, N, g) plus ω_d, so that H has no direct u dependence.)
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Interface {
+    /// L, N.
+    pub lift_n: f64,
+    /// D, N.
+    pub drag_n: f64,
+    /// M, pitching moment, N·m.
+    pub pitching_moment_nm: f64,
+    /// K, rolling moment, N·m.
+    pub rolling_moment_nm: f64,
+    /// N, total nett thrust, N.
+    pub thrust_n: f64,
+    /// g, m/s².
+    pub gravity_mps2: f64,
+    /// ω_d, the engine speed demand of eq 1.36.
+    pub engine_speed_demand: f64,
+}
+
+/// Number of entries of v.
+pub const INTERFACE_COUNT: usize = 7;
+/// Names of v in array order.
+pub const INTERFACE_NAMES: [&str; INTERFACE_COUNT] = ["L_n", "D_n", "M_nm", "K_nm", "N_n", "g_mps2", "omega_demand"];
+
+impl Interface {
+    pub fn to_array(&self) -> [f64; INTERFACE_COUNT] {
+        [
+            self.lift_n,
+            self.drag_n,
+            self.pitching_moment_nm,
+            self.rolling_moment_nm,
+            self.thrust_n,
+            self.gravity_mps2,
+            self.engine_speed_demand,
+        ]
+    }
+
+    pub fn from_array(v: [f64; INTERFACE_COUNT]) -> Self {
+        let [lift_n, drag_n, pitching_moment_nm, rolling_moment_nm, thrust_n, gravity_mps2, engine_speed_demand] = v;
+        Self { lift_n, drag_n, pitching_moment_nm, rolling_moment_nm, thrust_n, gravity_mps2, engine_speed_demand }
+    }
+}
+
+/// Mass properties and kinematic options of the Motion block.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionConstants {
+    /// m, kg.
+    pub mass_kg: f64,
+    /// J1, kg·m².
+    pub roll_inertia_kgm2: f64,
+    /// J2, kg·m².
+    pub pitch_inertia_kgm2: f64,
+    pub bank_kinematics: BankKinematics,
+}
+
+/// sin and cos of the three flight-path angles, computed once per evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightPathTrig {
+    pub sin_bank: f64,
+    pub cos_bank: f64,
+    pub sin_path: f64,
+    pub cos_path: f64,
+    pub sin_heading: f64,
+    pub cos_heading: f64,
+}
+
+impl FlightPathTrig {
+    #[inline]
+    pub fn new(state: &State) -> Self {
+        let (sin_bank, cos_bank) = state.bank_rad.sin_cos();
+        let (sin_path, cos_path) = state.flight_path_rad.sin_cos();
+        let (sin_heading, cos_heading) = state.heading_rad.sin_cos();
+        Self { sin_bank, cos_bank, sin_path, cos_path, sin_heading, cos_heading }
+    }
+}
+
+/// SPEC_NOTES §4 step 9, the α̇ loop in closed form. With L = L0 + L_α̇ α̇,
+/// α̇ = q − γ̇ (eq 1.8) and γ̇ = L/(mV) − g cγ1 cγ2/V (eqs 1.6–1.7):
+/// α̇ = [q − L0/(mV) + g cγ1 cγ2/V] / [1 + L_α̇/(mV)], rad/s.
+#[inline]
+pub fn alpha_dot_closed_form(
+    pitch_rate_radps: f64,
+    lift_no_lag_n: f64,
+    lift_per_alpha_dot: f64,
+    mass_airspeed: f64,
+    gravity_mps2: f64,
+    airspeed_mps: f64,
+    trig: &FlightPathTrig,
+) -> f64 {
+    let numerator = pitch_rate_radps - lift_no_lag_n / mass_airspeed + gravity_mps2 * trig.cos_bank * trig.cos_path / airspeed_mps;
+    numerator / (1.0 + lift_per_alpha_dot / mass_airspeed)
+}
+
+/// Eq 1.6: γ̇ = γ̇2 cos γ1 + γ̇3 cos γ2 sin γ1, the pitch-plane flight-path rate.
+#[inline]
+pub fn pitch_plane_path_rate(path_rate: f64, heading_rate: f64, trig: &FlightPathTrig) -> f64 {
+    path_rate * trig.cos_bank + heading_rate * trig.cos_path * trig.sin_bank
+}
+
+/// The dynamics H (eq 1.81): ẋ from v and x. Eqs 1.7–1.9 (1.9 corrected) and 1.37.
+#[inline]
+pub fn state_derivative(
+    constants: &MotionConstants,
+    engine: &EngineDefinition,
+    v: &Interface,
+    x: &State,
+    trig: &FlightPathTrig,
+) -> State {
+    let airspeed = x.airspeed_mps;
+    let mass_airspeed = constants.mass_kg * airspeed;
+    let g = v.gravity_mps2;
+    // Eq 1.7.
+    let airspeed_rate = (v.thrust_n - v.drag_n) / constants.mass_kg - g * trig.sin_path;
+    let lift_term = v.lift_n / mass_airspeed;
+    let path_rate = lift_term * trig.cos_bank - g * trig.cos_path / airspeed;
+    let heading_rate = lift_term * trig.sin_bank / trig.cos_path;
+    // Eq 1.8; SPEC_NOTES §0 #2: q̇ = M/J2 and α̇ = q − γ̇ (printed 1.4 is dimensionally wrong).
+    let bank_rate = match constants.bank_kinematics {
+        BankKinematics::AsPrinted => x.roll_rate_radps,
+        BankKinematics::Exact => x.roll_rate_radps + heading_rate * trig.sin_path,
+    };
+    let alpha_rate = x.pitch_rate_radps - pitch_plane_path_rate(path_rate, heading_rate, trig);
+    // Eq 1.9; SPEC_NOTES §0 #1: ḣ = +V sin γ2 (the printed −V sin γ2 is the Down rate).
+    let ground_speed = airspeed * trig.cos_path;
+    State {
+        airspeed_mps: airspeed_rate,
+        bank_rad: bank_rate,
+        flight_path_rad: path_rate,
+        heading_rad: heading_rate,
+        roll_rate_radps: v.rolling_moment_nm / constants.roll_inertia_kgm2,
+        pitch_rate_radps: v.pitching_moment_nm / constants.pitch_inertia_kgm2,
+        alpha_rad: alpha_rate,
+        east_m: ground_speed * trig.sin_heading,
+        north_m: ground_speed * trig.cos_heading,
+        altitude_m: airspeed * trig.sin_path,
+        engine_speed: propulsion::engine_speed_rate(v.engine_speed_demand, x.engine_speed, engine),
+    }
+}

@@ -1,0 +1,183 @@
+//! Propulsion block: the simple jet engine (eqs 1.18–1.31, 1.36–1.37) with n engines, and
+//! the selectable Bartel–Young thrust lapse with Howe TSFC (eqs 1.32–1.35, see
+//! [`super::thrust_lapse`]).
+//!
+//! Physics (outputs from state) and dynamics (ω̇) are separate functions, as in Figure 1.18.
+//! All quantities per engine unless the name says `total`.
+
+use super::environment::A0_MPS;
+use super::thrust_lapse::{self, LapseVariant};
+
+/// Flight-idle referred speed (SPEC_NOTES §2.3 decision: the model is valid for ω ≥ 0.325).
+pub const IDLE_SPEED: f64 = 0.325;
+/// Referred fuel-flow demand at flight idle: f(0.325) = 0.135 (eq 1.26).
+pub const IDLE_FUEL_DEMAND: f64 = 0.135;
+/// Highest referred fuel-flow demand (f at ω = 1).
+pub const MAX_FUEL_DEMAND: f64 = 1.0;
+
+/// Which thrust and fuel-flow model an engine uses.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ThrustModel {
+    /// The chapter's dynamic engine: N/δ = x Xmax − q Qmax a0 M (eq 1.29), F from eq 1.26.
+    Simple,
+    /// Eq 1.34 thrust lapse × N_TO × x(ω) as throttle (SPEC_NOTES §2.4 gap), with Howe
+    /// TSFC (eq 1.35) for fuel flow. N_TO is `max_gross_thrust_n`.
+    BartelYoungHowe {
+        bypass_ratio: f64,
+        #[serde(default)]
+        variant: LapseVariant,
+    },
+}
+
+/// One engine type and how many of them the aircraft carries.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineDefinition {
+    /// Number of engines n_eng (SPEC_NOTES §0 #17: N_total = n_eng · N_engine).
+    pub count: u32,
+    /// X_max: sea-level-static maximum gross thrust per engine, N.
+    pub max_gross_thrust_n: f64,
+    /// Q_max: sea-level-static maximum intake mass flow per engine, kg/s.
+    pub max_mass_flow_kgps: f64,
+    /// F_max: sea-level-static maximum fuel flow per engine, kg/s.
+    pub max_fuel_flow_kgps: f64,
+    /// Ω_max: maximum shaft speed, rpm (output only).
+    pub max_speed_rpm: f64,
+    /// τ: engine time constant of eq 1.37, s (chapter: 0.5).
+    pub time_constant_s: f64,
+    /// A: rate limit of eq 1.37, 1/s (SPEC_NOTES: idle→max in 5 s gives 0.135).
+    pub rate_limit_per_s: f64,
+    /// Thrust model; the chapter's simple engine by default.
+    #[serde(default = "default_thrust_model")]
+    pub thrust_model: ThrustModel,
+}
+
+fn default_thrust_model() -> ThrustModel {
+    ThrustModel::Simple
+}
+
+/// Eq 1.24: nondimensional referred intake mass flow q = 1.10ω − 0.10.
+#[inline]
+pub fn mass_flow_ratio(speed: f64) -> f64 {
+    1.10 * speed - 0.10
+}
+
+/// Eq 1.25: nondimensional referred gross thrust x = 1.95ω² − 1.20ω + 0.25.
+#[inline]
+pub fn gross_thrust_ratio(speed: f64) -> f64 {
+    (1.95 * speed - 1.20) * speed + 0.25
+}
+
+/// Eq 1.26: nondimensional referred fuel flow f = max(0.60ω − 0.06, 2.40ω − 1.40).
+#[inline]
+pub fn fuel_flow_ratio(speed: f64) -> f64 {
+    (0.60 * speed - 0.06).max(2.40 * speed - 1.40)
+}
+
+/// Eq 1.36: referred speed demand ω_d = min((f + 0.06)/0.6, (f + 1.40)/2.40), the exact
+/// inverse of eq 1.26. The demand is first clamped to the valid range [0.135, 1]
+/// (SPEC_NOTES §2.3 decision), so ω_d ∈ [0.325, 1].
+#[inline]
+pub fn speed_demand(fuel_demand: f64) -> f64 {
+    let f = fuel_demand.clamp(IDLE_FUEL_DEMAND, MAX_FUEL_DEMAND);
+    ((f + 0.06) / 0.6).min((f + 1.40) / 2.40)
+}
+
+/// Eq 1.37: dω/dt = sat_[−A, A]((ω_d − ω)/τ), 1/s.
+#[inline]
+pub fn engine_speed_rate(speed_demand: f64, speed: f64, engine: &EngineDefinition) -> f64 {
+    let unlimited = (speed_demand - speed) / engine.time_constant_s;
+    unlimited.clamp(-engine.rate_limit_per_s, engine.rate_limit_per_s)
+}
+
+/// Eq 1.29 / 1.31 constant k = Q_max a0 / X_max, s/m · m/s (so k·M is nondimensional).
+#[inline]
+pub fn ram_drag_constant(engine: &EngineDefinition) -> f64 {
+    engine.max_mass_flow_kgps * A0_MPS / engine.max_gross_thrust_n
+}
+
+/// Eq 1.29: nett thrust of one simple engine, N/δ = x X_max − q Q_max a0 M_N, in N.
+/// Negative at idle at speed (real idle drag; SPEC_NOTES says do not clamp).
+#[inline]
+pub fn simple_nett_thrust_n(speed: f64, mach: f64, delta_rel: f64, engine: &EngineDefinition) -> f64 {
+    let gross = gross_thrust_ratio(speed) * engine.max_gross_thrust_n;
+    let ram = mass_flow_ratio(speed) * engine.max_mass_flow_kgps * A0_MPS * mach;
+    delta_rel * (gross - ram)
+}
+
+/// Physical (un-referred) quantities of one simple engine (eqs 1.19–1.23).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnginePhysical {
+    /// Gross thrust X = δ x X_max, N (eq 1.20).
+    pub gross_thrust_n: f64,
+    /// Intake mass flow Q = q Q_max δ/√θ, kg/s (eq 1.19).
+    pub mass_flow_kgps: f64,
+    /// Fuel flow F = f Fmax δ √θ, kg/s (eq 1.21).
+    pub fuel_flow_kgps: f64,
+    /// Shaft speed Ω = ω Ω_max √θ, rpm (eq 1.22).
+    pub shaft_speed_rpm: f64,
+}
+
+/// Eqs 1.19–1.23 inverted: physical engine quantities at referred speed ω.
+pub fn simple_physical(speed: f64, delta_rel: f64, theta_rel: f64, engine: &EngineDefinition) -> EnginePhysical {
+    let sqrt_theta = theta_rel.sqrt();
+    EnginePhysical {
+        gross_thrust_n: delta_rel * gross_thrust_ratio(speed) * engine.max_gross_thrust_n,
+        mass_flow_kgps: mass_flow_ratio(speed) * engine.max_mass_flow_kgps * delta_rel / sqrt_theta,
+        fuel_flow_kgps: fuel_flow_ratio(speed) * engine.max_fuel_flow_kgps * delta_rel * sqrt_theta,
+        shaft_speed_rpm: speed * engine.max_speed_rpm * sqrt_theta,
+    }
+}
+
+/// Closed-form trim speed (SPEC_NOTES §4): ω solving eq 1.31 for a nett-thrust ratio
+/// r = N/(δ X_max) at Mach M, on the physical (upper) branch:
+/// ω = [b + √(b² − 7.8 c)]/3.9, b = 1.20 + 1.10 k M, c = 0.25 + 0.10 k M − r.
+/// Returns `None` when no real root exists.
+pub fn speed_for_thrust_ratio(thrust_ratio: f64, mach: f64, engine: &EngineDefinition) -> Option<f64> {
+    let k_mach = ram_drag_constant(engine) * mach;
+    let b = 1.20 + 1.10 * k_mach;
+    let c = 0.25 + 0.10 * k_mach - thrust_ratio;
+    let discriminant = b * b - 7.8 * c;
+    (discriminant >= 0.0).then(|| (b + discriminant.sqrt()) / 3.9)
+}
+
+/// Inputs of the Propulsion block (Figure 1.17: V via M_N, δ, θ from the environment; f
+/// from outside; ω the state).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PropulsionInputs {
+    pub speed: f64,
+    pub mach: f64,
+    pub delta_rel: f64,
+    pub theta_rel: f64,
+    pub sigma_rel: f64,
+}
+
+/// Outputs of the Propulsion block, totals over all engines.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PropulsionOutputs {
+    /// N: total nett thrust of all engines, N (the T of 1.5 and N of 1.7).
+    pub thrust_total_n: f64,
+    /// Total fuel flow of all engines, kg/s.
+    pub fuel_flow_total_kgps: f64,
+}
+
+/// Propulsion physics: nett thrust and fuel flow of all engines (SPEC_NOTES §4 step 13).
+#[inline]
+pub fn evaluate(inputs: &PropulsionInputs, engine: &EngineDefinition) -> PropulsionOutputs {
+    let count = f64::from(engine.count);
+    match engine.thrust_model {
+        ThrustModel::Simple => {
+            let nett = simple_nett_thrust_n(inputs.speed, inputs.mach, inputs.delta_rel, engine);
+            let fuel_ratio = fuel_flow_ratio(inputs.speed);
+            let fuel = fuel_ratio * engine.max_fuel_flow_kgps * inputs.delta_rel * inputs.theta_rel.sqrt();
+            PropulsionOutputs { thrust_total_n: count * nett, fuel_flow_total_kgps: count * fuel }
+        }
+        ThrustModel::BartelYoungHowe { bypass_ratio, variant } => {
+            let lapse = thrust_lapse::thrust_ratio(bypass_ratio, inputs.mach, inputs.delta_rel, variant);
+            let nett = engine.max_gross_thrust_n * lapse * gross_thrust_ratio(inputs.speed);
+            let tsfc = thrust_lapse::howe_tsfc_kg_per_ns(bypass_ratio, inputs.mach, inputs.sigma_rel);
+            PropulsionOutputs { thrust_total_n: count * nett, fuel_flow_total_kgps: count * tsfc * nett.max(0.0) }
+        }
+    }
+}
