@@ -31,7 +31,8 @@ impl Integrator {
     /// Advances `state` by `dt_s` with this method.
     #[inline]
     pub fn step(self, model: &FlightModel, state: &State, controls: &Controls, dt_s: f64) -> State {
-        step_with(self, state, dt_s, |x| model.derivative(x, controls))
+        let prepared = model.prepare(controls);
+        step_with(self, state, dt_s, |x| model.derivative_prepared(x, &prepared))
     }
 }
 

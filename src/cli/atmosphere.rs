@@ -8,13 +8,13 @@ use crate::model::environment::{self, MAX_GEOPOTENTIAL_M, TropopausePressure};
 #[derive(clap::Args, Debug)]
 pub struct AtmosphereArgs {
     /// Altitudes in metres, comma-separated (geometric unless --geopotential).
-    #[arg(long, default_value = "0,5000,11000,20000")]
+    #[arg(long, default_value = "0,5000,11000,20000", allow_hyphen_values = true)]
     altitude: String,
     /// Read the altitudes as geopotential H instead of geometric h.
     #[arg(long)]
     geopotential: bool,
     /// Mach numbers, comma-separated; adds TAS, EAS, CAS, q̄, impact and stagnation values.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     mach: Option<String>,
     /// Tropopause pressure: the printed 22 632 Pa, or derived (continuous at 11 km).
     #[arg(long, value_enum, default_value_t = Tropopause::Printed)]

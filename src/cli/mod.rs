@@ -1,7 +1,15 @@
 //! The `skyfleet` command line: one module per subcommand, each a thin layer over the library.
 
 mod atmosphere;
+mod bench;
+mod bench_record;
+mod inspect;
+mod linearize;
+mod record_demo;
+mod recover;
+mod run;
 mod table;
+mod trim;
 
 use clap::{Parser, Subcommand};
 
@@ -31,15 +39,40 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Fly a scene: validate, spawn, run, record, summarise.
+    Run(run::RunArgs),
+    /// Validate scenes (including their trims) without flying.
+    Check(run::CheckArgs),
     /// ISA atmosphere and airspeeds at altitudes (and Mach numbers).
     Atmosphere(atmosphere::AtmosphereArgs),
+    /// Throughput of the ECS engine and of the plain loop on a dispersed cruise fleet.
+    Bench(bench::BenchArgs),
+    /// Equilibrium (trim) at an altitude and speed, straight or in a coordinated turn.
+    Trim(trim::TrimArgs),
+    /// Linear model (eqs 1.82–1.83) about a trim: matrices, eigenvalues and modes.
+    Linearize(linearize::LinearizeArgs),
+    /// What a recording holds: topics, message counts, time range, events.
+    Inspect(inspect::InspectArgs),
+    /// A complete, valid recording from an interrupted one (up to its last flush).
+    Recover(recover::RecoverArgs),
+    /// Fly a trimmed cruise fleet and record it (test bed for recordings).
+    #[command(hide = true)]
+    RecordDemo(record_demo::RecordDemoArgs),
 }
 
 /// Runs the command line; returns the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run(args) => run::run(&args),
+        Command::Check(args) => run::check(&args),
         Command::Atmosphere(args) => atmosphere::run(&args),
+        Command::Bench(args) => bench::run(&args),
+        Command::Trim(args) => trim::run(&args),
+        Command::Linearize(args) => linearize::run(&args),
+        Command::Inspect(args) => inspect::run(&args),
+        Command::Recover(args) => recover::run(&args),
+        Command::RecordDemo(args) => record_demo::run(&args),
     };
     match result {
         Ok(()) => 0,

@@ -4,7 +4,7 @@
 //! `physics` is G of eq 1.80 ((v, y) from (u, x)); `dynamics` is H of eq 1.81 (ẋ from
 //! (v, x)). The engine, trim, linearisation and tests all call these.
 
-use super::aero::{self, AeroConstants, AeroInputs, AeroOutputs};
+use super::aero::{self, AeroConstants, AeroInputs, AeroOutputs, ControlTerms};
 use super::aircraft::{AircraftDefinition, AircraftError};
 use super::environment::{self, EnvironmentOptions, EnvironmentOutputs};
 use super::motion::{self, FlightPathTrig, Interface, MotionConstants};
@@ -42,6 +42,25 @@ pub struct Physics {
     pub outputs: Outputs,
 }
 
+/// The Flight Environment block's outputs with the two airspeed quantities every other
+/// block reads (SPEC_NOTES §4 steps 1–2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightEnvironment {
+    pub outputs: EnvironmentOutputs,
+    /// M_N (eq 1.15).
+    pub mach: f64,
+    /// Q = ρV²/2, Pa (eq 1.38).
+    pub dynamic_pressure_pa: f64,
+}
+
+/// The controls u as the stages of one step use them: u-only terms evaluated once.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PreparedControls {
+    pub aero: ControlTerms,
+    /// ω_d of eq 1.36 (with f clamped to [0.135, 1]).
+    pub engine_speed_demand: f64,
+}
+
 /// One full evaluation: y and ẋ.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Evaluation {
@@ -67,56 +86,28 @@ impl FlightModel {
         })
     }
 
+    /// The control inputs u with their state-independent terms evaluated (once per step).
+    #[inline]
+    pub fn prepare(&self, u: &Controls) -> PreparedControls {
+        PreparedControls {
+            aero: ControlTerms::new(&self.aero, u),
+            engine_speed_demand: propulsion::speed_demand(u.fuel_demand),
+        }
+    }
+
     /// G (eq 1.80), SPEC_NOTES §4 steps 1–13.
     #[inline]
     pub fn physics(&self, x: &State, u: &Controls) -> Physics {
-        self.physics_with_trig(x, u, &FlightPathTrig::new(x))
+        self.physics_with_trig(x, &self.prepare(u), &FlightPathTrig::new(x))
     }
 
     #[inline]
-    fn physics_with_trig(&self, x: &State, u: &Controls, trig: &FlightPathTrig) -> Physics {
-        // Steps 1–2: environment, Q, M_N.
-        let environment = environment::evaluate(x.altitude_m, &self.environment);
-        let atmosphere = &environment.atmosphere;
-        let airspeed = x.airspeed_mps;
-        let mach = environment::mach_number(airspeed, atmosphere.speed_of_sound_mps);
-        let dynamic_pressure_pa = 0.5 * atmosphere.density_kgpm3 * airspeed * airspeed;
-        // Steps 3–8: lift before the downwash lag.
-        let aero_inputs = AeroInputs {
-            dynamic_pressure_pa,
-            mach,
-            true_airspeed_mps: airspeed,
-            alpha_rad: x.alpha_rad,
-            roll_rate_radps: x.roll_rate_radps,
-            pitch_rate_radps: x.pitch_rate_radps,
-            controls: *u,
-        };
-        let lift = aero::lift_before_lag(&self.aero, &aero_inputs);
-        // Step 9: the α̇ loop in closed form.
-        let gravity = environment.gravity_mps2;
-        let mass_airspeed = self.motion.mass_kg * airspeed;
-        let alpha_dot_radps = motion::alpha_dot_closed_form(
-            x.pitch_rate_radps,
-            lift.lift_no_lag_n,
-            lift.lift_per_alpha_dot,
-            mass_airspeed,
-            gravity,
-            airspeed,
-            trig,
-        );
-        // Steps 10–12: forces and moments.
-        let aero = aero::forces(&self.aero, &aero_inputs, &lift, alpha_dot_radps);
-        // Step 13: propulsion.
-        let propulsion = propulsion::evaluate(
-            &PropulsionInputs {
-                speed: x.engine_speed,
-                mach,
-                delta_rel: atmosphere.delta_rel,
-                theta_rel: atmosphere.theta_rel,
-                sigma_rel: atmosphere.sigma_rel,
-            },
-            &self.engine,
-        );
+    fn physics_with_trig(&self, x: &State, u: &PreparedControls, trig: &FlightPathTrig) -> Physics {
+        let environment = self.environment_block(x);
+        let (aero, alpha_dot_radps) = self.aerodynamics_block(x, u, &environment, trig);
+        let propulsion = self.propulsion_block(x, &environment);
+        let gravity = environment.outputs.gravity_mps2;
+        let FlightEnvironment { outputs: environment, mach, dynamic_pressure_pa } = environment;
         Physics {
             interface: Interface {
                 lift_n: aero.lift_n,
@@ -125,10 +116,70 @@ impl FlightModel {
                 rolling_moment_nm: aero.rolling_moment_nm,
                 thrust_n: propulsion.thrust_total_n,
                 gravity_mps2: gravity,
-                engine_speed_demand: propulsion::speed_demand(u.fuel_demand),
+                engine_speed_demand: u.engine_speed_demand,
             },
             outputs: Outputs { environment, mach, dynamic_pressure_pa, aero, propulsion, alpha_dot_radps },
         }
+    }
+
+    /// Flight Environment block, SPEC_NOTES §4 steps 1–2: atmosphere, g, Q and M_N at x.
+    #[inline]
+    pub fn environment_block(&self, x: &State) -> FlightEnvironment {
+        let outputs = environment::evaluate(x.altitude_m, &self.environment);
+        let atmosphere = &outputs.atmosphere;
+        let airspeed = x.airspeed_mps;
+        FlightEnvironment {
+            mach: environment::mach_number(airspeed, atmosphere.speed_of_sound_mps),
+            dynamic_pressure_pa: 0.5 * atmosphere.density_kgpm3 * airspeed * airspeed,
+            outputs,
+        }
+    }
+
+    /// Propulsion block physics, SPEC_NOTES §4 step 13: N and fuel flow of all engines.
+    #[inline]
+    pub fn propulsion_block(&self, x: &State, environment: &FlightEnvironment) -> PropulsionOutputs {
+        let atmosphere = &environment.outputs.atmosphere;
+        let inputs = PropulsionInputs {
+            speed: x.engine_speed,
+            mach: environment.mach,
+            delta_rel: atmosphere.delta_rel,
+            theta_rel: atmosphere.theta_rel,
+            sigma_rel: atmosphere.sigma_rel,
+        };
+        propulsion::evaluate(&inputs, &self.engine)
+    }
+
+    /// Aerodynamics block, SPEC_NOTES §4 steps 3–12, with the α̇ loop of step 9 solved in
+    /// closed form. Returns the forces and moments and α̇.
+    #[inline]
+    pub fn aerodynamics_block(
+        &self,
+        x: &State,
+        u: &PreparedControls,
+        environment: &FlightEnvironment,
+        trig: &FlightPathTrig,
+    ) -> (AeroOutputs, f64) {
+        let airspeed = x.airspeed_mps;
+        let inputs = AeroInputs {
+            dynamic_pressure_pa: environment.dynamic_pressure_pa,
+            mach: environment.mach,
+            true_airspeed_mps: airspeed,
+            alpha_rad: x.alpha_rad,
+            roll_rate_radps: x.roll_rate_radps,
+            pitch_rate_radps: x.pitch_rate_radps,
+            controls: u.aero,
+        };
+        let lift = aero::lift_before_lag(&self.aero, &inputs);
+        let alpha_dot_radps = motion::alpha_dot_closed_form(
+            x.pitch_rate_radps,
+            lift.lift_no_lag_n,
+            lift.lift_per_alpha_dot,
+            self.motion.mass_kg * airspeed,
+            environment.outputs.gravity_mps2,
+            airspeed,
+            trig,
+        );
+        (aero::forces(&self.aero, &inputs, &lift, alpha_dot_radps), alpha_dot_radps)
     }
 
     /// H (eq 1.81), SPEC_NOTES §4 step 14.
@@ -140,6 +191,12 @@ impl FlightModel {
     /// G then H: outputs and the state derivative, with the trigonometry shared.
     #[inline]
     pub fn evaluate(&self, x: &State, u: &Controls) -> Evaluation {
+        self.evaluate_prepared(x, &self.prepare(u))
+    }
+
+    /// [`Self::evaluate`] with the controls already prepared (the integrator's stages).
+    #[inline]
+    pub fn evaluate_prepared(&self, x: &State, u: &PreparedControls) -> Evaluation {
         let trig = FlightPathTrig::new(x);
         let physics = self.physics_with_trig(x, u, &trig);
         let derivative = motion::state_derivative(&self.motion, &self.engine, &physics.interface, x, &trig);
@@ -150,6 +207,12 @@ impl FlightModel {
     #[inline]
     pub fn derivative(&self, x: &State, u: &Controls) -> State {
         self.evaluate(x, u).derivative
+    }
+
+    /// ẋ = f(x, u) with the controls already prepared.
+    #[inline]
+    pub fn derivative_prepared(&self, x: &State, u: &PreparedControls) -> State {
+        self.evaluate_prepared(x, u).derivative
     }
 
     /// Weight W = m g at an altitude, N.

@@ -21,6 +21,6 @@ pub mod state;
 pub mod thrust_lapse;
 
 pub use aircraft::{AircraftDefinition, AircraftError};
-pub use flight_model::{Evaluation, FlightModel, Outputs, Physics};
+pub use flight_model::{Evaluation, FlightEnvironment, FlightModel, Outputs, Physics, PreparedControls};
 pub use motion::Interface;
 pub use state::{Controls, State};

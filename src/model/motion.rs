@@ -117,12 +117,13 @@ pub fn state_derivative(
     trig: &FlightPathTrig,
 ) -> State {
     let airspeed = x.airspeed_mps;
-    let mass_airspeed = constants.mass_kg * airspeed;
+    let inverse_mass = 1.0 / constants.mass_kg;
+    let inverse_airspeed = 1.0 / airspeed;
     let g = v.gravity_mps2;
     // Eq 1.7.
-    let airspeed_rate = (v.thrust_n - v.drag_n) / constants.mass_kg - g * trig.sin_path;
-    let lift_term = v.lift_n / mass_airspeed;
-    let path_rate = lift_term * trig.cos_bank - g * trig.cos_path / airspeed;
+    let airspeed_rate = (v.thrust_n - v.drag_n) * inverse_mass - g * trig.sin_path;
+    let lift_term = v.lift_n * inverse_mass * inverse_airspeed;
+    let path_rate = lift_term * trig.cos_bank - g * trig.cos_path * inverse_airspeed;
     let heading_rate = lift_term * trig.sin_bank / trig.cos_path;
     // Eq 1.8; SPEC_NOTES §0 #2: q̇ = M/J2 and α̇ = q − γ̇ (printed 1.4 is dimensionally wrong).
     let bank_rate = match constants.bank_kinematics {

@@ -23,3 +23,26 @@ pub fn wing_lift_slope_per_rad(aspect_ratio: f64, mach: f64, slope_ratio: f64) -
     let beta_squared = 1.0 - mach * mach;
     2.0 * PI * aspect_ratio / (2.0 + (4.0 + a_over_kappa * a_over_kappa * beta_squared).sqrt())
 }
+
+/// The A-dependent parts of eq 1.41 for one surface, so a state evaluation needs one sqrt
+/// and one division.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlopeConstants {
+    /// 2πA.
+    pub two_pi_aspect: f64,
+    /// (A/κ)².
+    pub aspect_over_kappa_squared: f64,
+}
+
+impl SlopeConstants {
+    pub fn new(aspect_ratio: f64, slope_ratio: f64) -> Self {
+        let a_over_kappa = aspect_ratio / slope_ratio;
+        SlopeConstants { two_pi_aspect: 2.0 * PI * aspect_ratio, aspect_over_kappa_squared: a_over_kappa * a_over_kappa }
+    }
+
+    /// Eq 1.41 at Mach M, per rad: identical to [`wing_lift_slope_per_rad`].
+    #[inline]
+    pub fn slope_per_rad(&self, mach: f64) -> f64 {
+        self.two_pi_aspect / (2.0 + (4.0 + self.aspect_over_kappa_squared * (1.0 - mach * mach)).sqrt())
+    }
+}

@@ -30,6 +30,11 @@ pub struct AeroConstants {
     pub tail_aspect_ratio: f64,
     /// κ_T of the tail section.
     pub tail_slope_ratio: f64,
+    /// Eq 1.41 constants of the wing and the tail.
+    pub wing_slope: lift_slope::SlopeConstants,
+    pub tail_slope: lift_slope::SlopeConstants,
+    /// 1/(πe A_W), the induced-drag factor of eq 1.43.
+    pub induced_drag_factor: f64,
     /// l_W, m.
     pub wing_ahead_of_cg_m: f64,
     /// l_T, m.
@@ -76,6 +81,7 @@ impl AeroConstants {
         let wing_span_m = wing.span_m();
         let wing_aspect_ratio = wing.aspect_ratio();
         let wing_slope_ratio = lift_slope::section_slope_ratio(wing.thickness_ratio);
+        let tail_slope_ratio = lift_slope::section_slope_ratio(aircraft.tail.thickness_ratio);
         let layout = &aircraft.layout;
         let tail_behind_cg_m = aircraft.tail_behind_cg_m();
         let k_a = downwash::aspect_ratio_factor(wing_aspect_ratio);
@@ -101,7 +107,10 @@ impl AeroConstants {
             wing_slope_ratio,
             tail_area_m2: aircraft.tail.area_m2,
             tail_aspect_ratio: aircraft.tail.aspect_ratio(),
-            tail_slope_ratio: lift_slope::section_slope_ratio(aircraft.tail.thickness_ratio),
+            tail_slope_ratio,
+            wing_slope: lift_slope::SlopeConstants::new(wing_aspect_ratio, wing_slope_ratio),
+            tail_slope: lift_slope::SlopeConstants::new(aircraft.tail.aspect_ratio(), tail_slope_ratio),
+            induced_drag_factor: 1.0 / (aircraft.drag.pi_e * wing_aspect_ratio),
             wing_ahead_of_cg_m: layout.wing_ahead_of_cg_m,
             tail_behind_cg_m,
             lag_length_m: match options.downwash_lag {
@@ -154,13 +163,44 @@ pub struct AeroInputs {
     pub alpha_rad: f64,
     pub roll_rate_radps: f64,
     pub pitch_rate_radps: f64,
-    pub controls: Controls,
+    pub controls: ControlTerms,
 }
 
 /// Control deflections after clamping to the aircraft's limits.
 #[inline]
 fn limited(deflection_rad: f64, limit_rad: f64) -> f64 {
     deflection_rad.clamp(-limit_rad, limit_rad)
+}
+
+/// The parts of eqs 1.50 and 1.68–1.74 that depend only on the controls u. The integrator
+/// holds u over a step, so these are computed once per step, not once per stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControlTerms {
+    /// δ_T after the tail's deflection limit, rad.
+    pub tail_rad: f64,
+    /// α_δ δ_F [I0(η_O) − I0(η_I)]: eq 1.72 flap lift per unit a_W.
+    pub flap_lift_per_slope: f64,
+    /// α_δ δ_A [I1(η_O) − I1(η_I)]: eq 1.72 aileron roll per unit a_W (before the sign).
+    pub aileron_roll_per_slope: f64,
+    /// ΔC_D of flaps plus ailerons (eq 1.68).
+    pub control_drag_coefficient: f64,
+}
+
+impl ControlTerms {
+    /// Clamps the deflections to the aircraft's limits and evaluates the control factors.
+    #[inline]
+    pub fn new(constants: &AeroConstants, controls: &Controls) -> Self {
+        let c = constants;
+        let flap_rad = limited(controls.flap_rad, c.flap.max_deflection_rad);
+        let aileron_rad = limited(controls.aileron_rad, c.aileron.max_deflection_rad);
+        ControlTerms {
+            tail_rad: limited(controls.tail_rad, c.tail_max_deflection_rad),
+            flap_lift_per_slope: controls::flap_lift_increment(1.0, c.flap.effectiveness, flap_rad, c.flap.span_integral),
+            aileron_roll_per_slope: c.aileron.effectiveness * aileron_rad * c.aileron.span_integral,
+            control_drag_coefficient: drag::control_drag_coefficient(c.flap.drag_factor, flap_rad)
+                + drag::control_drag_coefficient(c.aileron.drag_factor, aileron_rad),
+        }
+    }
 }
 
 /// Phase 1 (SPEC_NOTES §4 steps 3–8): lift coefficients before the downwash lag.
@@ -189,20 +229,20 @@ pub struct LiftBeforeLag {
 pub fn lift_before_lag(constants: &AeroConstants, inputs: &AeroInputs) -> LiftBeforeLag {
     let c = constants;
     let mach = inputs.mach;
-    let wing_slope_per_rad = lift_slope::wing_lift_slope_per_rad(c.wing_aspect_ratio, mach, c.wing_slope_ratio);
-    let tail_slope_per_rad = lift_slope::wing_lift_slope_per_rad(c.tail_aspect_ratio, mach, c.tail_slope_ratio);
+    let wing_slope_per_rad = c.wing_slope.slope_per_rad(mach);
+    let tail_slope_per_rad = c.tail_slope.slope_per_rad(mach);
     let downwash_gradient = c.downwash_gradient_at(wing_slope_per_rad);
-    let flap_rad = limited(inputs.controls.flap_rad, c.flap.max_deflection_rad);
-    let flap_lift = controls::flap_lift_increment(wing_slope_per_rad, c.flap.effectiveness, flap_rad, c.flap.span_integral);
+    // Eq 1.72 (corrected): ΔC_L,F = a_W α_δ δ_F [I0(η_O) − I0(η_I)].
+    let flap_lift = wing_slope_per_rad * inputs.controls.flap_lift_per_slope;
     let wing_lift_coefficient = wing_slope_per_rad * inputs.alpha_rad + flap_lift;
-    let tail_rad = limited(inputs.controls.tail_rad, c.tail_max_deflection_rad);
-    let mut tail_alpha = (1.0 - downwash_gradient) * inputs.alpha_rad + tail_rad;
+    let inverse_airspeed = 1.0 / inputs.true_airspeed_mps;
+    let mut tail_alpha = (1.0 - downwash_gradient) * inputs.alpha_rad + inputs.controls.tail_rad;
     if c.tail_q_term {
-        tail_alpha += inputs.pitch_rate_radps * c.tail_behind_cg_m / inputs.true_airspeed_mps;
+        tail_alpha += inputs.pitch_rate_radps * c.tail_behind_cg_m * inverse_airspeed;
     }
     let tail_lift_coefficient_no_lag = tail_slope_per_rad * tail_alpha;
     // Eq 1.51: t′ = l/V (or l_T/V); the lag term is +t′ ε_α α̇.
-    let lag_time_s = c.lag_length_m / inputs.true_airspeed_mps;
+    let lag_time_s = c.lag_length_m * inverse_airspeed;
     let tail_lift_per_alpha_dot = tail_slope_per_rad * lag_time_s * downwash_gradient;
     let qbar = inputs.dynamic_pressure_pa;
     LiftBeforeLag {
@@ -244,20 +284,18 @@ pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeL
     let tail_lift_coefficient = lift.tail_lift_coefficient_no_lag + lift.tail_lift_per_alpha_dot * alpha_dot_radps;
     // Eq 1.46.
     let lift_n = qbar * (c.wing_area_m2 * lift.wing_lift_coefficient + c.tail_area_m2 * tail_lift_coefficient);
-    let lift_coefficient = lift_n / (qbar * c.wing_area_m2);
+    let wing_force_per_coefficient = qbar * c.wing_area_m2;
+    let lift_coefficient = lift_n / wing_force_per_coefficient;
     let polar_lift = match c.drag_lift {
         DragLift::Total => lift_coefficient,
         DragLift::Wing => lift.wing_lift_coefficient,
     };
     // Eqs 1.42–1.45 and 1.68 (flaps and ailerons).
     let critical_mach = drag::critical_mach(c.korn_factor, c.wing_thickness_ratio, polar_lift);
-    let flap_rad = limited(inputs.controls.flap_rad, c.flap.max_deflection_rad);
-    let aileron_rad = limited(inputs.controls.aileron_rad, c.aileron.max_deflection_rad);
     let drag_coefficient = c.zero_lift_drag
-        + drag::induced_drag_coefficient(polar_lift, c.pi_e, c.wing_aspect_ratio)
+        + polar_lift * polar_lift * c.induced_drag_factor
         + drag::wave_drag_coefficient(inputs.mach, critical_mach)
-        + drag::control_drag_coefficient(c.flap.drag_factor, flap_rad)
-        + drag::control_drag_coefficient(c.aileron.drag_factor, aileron_rad);
+        + inputs.controls.control_drag_coefficient;
     // Eq 1.47 plus the flap moment of eq 1.74 (SPEC_NOTES §2.6 gap).
     let pitching_moment_nm = qbar
         * (c.wing_area_m2 * c.wing_ahead_of_cg_m * lift.wing_lift_coefficient
@@ -265,13 +303,14 @@ pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeL
             + c.wing_area_m2 * c.wing_chord_m * lift.flap_moment_coefficient);
     // Eqs 1.61–1.63 (corrected) and 1.72: roll damping and aileron.
     let reduced_roll_rate = c.wing_span_m * inputs.roll_rate_radps / (2.0 * inputs.true_airspeed_mps);
+    // Eq 1.72 (corrected): ΔC_K = −a_W α_δ δ_A [I1(η_O) − I1(η_I)].
     let roll_coefficient = lift_distribution::roll_damping_coefficient(lift.wing_slope_per_rad, reduced_roll_rate, c.second_moment)
-        + controls::aileron_roll_increment(lift.wing_slope_per_rad, c.aileron.effectiveness, aileron_rad, c.aileron.span_integral);
+        - lift.wing_slope_per_rad * inputs.controls.aileron_roll_per_slope;
     AeroOutputs {
         lift_n,
-        drag_n: qbar * c.wing_area_m2 * drag_coefficient,
+        drag_n: wing_force_per_coefficient * drag_coefficient,
         pitching_moment_nm,
-        rolling_moment_nm: qbar * c.wing_area_m2 * 0.5 * c.wing_span_m * roll_coefficient,
+        rolling_moment_nm: wing_force_per_coefficient * 0.5 * c.wing_span_m * roll_coefficient,
         lift_coefficient,
         drag_coefficient,
         wing_lift_coefficient: lift.wing_lift_coefficient,

@@ -1,0 +1,107 @@
+//! The plain hand-written loop: the fleet as four `Vec`s, stepped with the same kernel
+//! (`crate::step::advance`) and the same thread pool policy as the ECS engine, so the ECS
+//! overhead is measured in the same run. Compiled into the library too (the `bench` command
+//! runs it beside the engine).
+
+use rayon::prelude::*;
+
+use crate::integrator::Integrator;
+use crate::model::{Controls, FlightModel, State};
+use crate::step::{self, Health};
+
+/// A fleet as struct-of-vectors, no ECS.
+pub struct PlainFleet {
+    pub models: Vec<FlightModel>,
+    pub states: Vec<State>,
+    pub controls: Vec<Controls>,
+    pub model_refs: Vec<u32>,
+    pub health: Vec<Health>,
+    pub dt_s: f64,
+    pub integrator: Integrator,
+    pub step_index: u64,
+    pool: Option<rayon::ThreadPool>,
+    chunk_size: usize,
+}
+
+impl PlainFleet {
+    /// A fleet of one model; `threads` > 1 builds a pool of exactly that many workers.
+    pub fn new(model: FlightModel, dt_s: f64, integrator: Integrator, threads: usize, chunk_size: usize) -> Self {
+        let pool = (threads > 1).then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok()).flatten();
+        PlainFleet {
+            models: vec![model],
+            states: Vec::new(),
+            controls: Vec::new(),
+            model_refs: Vec::new(),
+            health: Vec::new(),
+            dt_s,
+            integrator,
+            step_index: 0,
+            pool,
+            chunk_size: chunk_size.max(1),
+        }
+    }
+
+    /// Adds one aircraft of model 0.
+    pub fn push(&mut self, state: State, controls: Controls) {
+        self.states.push(state);
+        self.controls.push(controls);
+        self.model_refs.push(0);
+        self.health.push(Health::default());
+    }
+
+    /// One step of every aircraft.
+    pub fn step(&mut self) {
+        let (models, method, dt) = (&self.models, self.integrator, self.dt_s);
+        let time_s = self.step_index as f64 * dt;
+        let kernel = |(state, controls, model, health): (&mut State, &Controls, &u32, &mut Health)| {
+            step::advance(&models[*model as usize], method, dt, time_s, state, controls, health);
+        };
+        match &self.pool {
+            Some(pool) => pool.install(|| {
+                (self.states.par_iter_mut(), self.controls.par_iter(), self.model_refs.par_iter(), self.health.par_iter_mut())
+                    .into_par_iter()
+                    .with_min_len(self.chunk_size)
+                    .for_each(kernel)
+            }),
+            None => {
+                for (((state, controls), model), health) in
+                    self.states.iter_mut().zip(&self.controls).zip(&self.model_refs).zip(self.health.iter_mut())
+                {
+                    kernel((state, controls, model, health));
+                }
+            }
+        }
+        self.step_index += 1;
+    }
+}
+
+/// SplitMix64: a tiny counter-based generator, so the bench fleet is the same on every run.
+fn splitmix64(index: u64, salt: u64) -> f64 {
+    let mut z = index.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(salt.wrapping_mul(0xBF58_476D_1CE4_E5B9));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// The benchmark fleet: `count` aircraft about one trimmed cruise state, dispersed in
+/// heading (any), altitude (±300 m), airspeed (±2 %), angle of attack (±0.005 rad) and
+/// position (a 1 km grid), all flying the trim controls. Deterministic in `count`.
+pub fn dispersed_cruise(trim_state: &State, trim_controls: &Controls, count: usize) -> Vec<(State, Controls)> {
+    let side = (count as f64).sqrt().ceil() as usize;
+    (0..count)
+        .map(|index| {
+            let draw = |salt| 2.0 * splitmix64(index as u64, salt) - 1.0;
+            let state = State {
+                heading_rad: std::f64::consts::PI * draw(1),
+                altitude_m: trim_state.altitude_m + 300.0 * draw(2),
+                airspeed_mps: trim_state.airspeed_mps * (1.0 + 0.02 * draw(3)),
+                alpha_rad: trim_state.alpha_rad + 0.005 * draw(4),
+                east_m: 1000.0 * (index % side) as f64,
+                north_m: 1000.0 * (index / side) as f64,
+                ..*trim_state
+            };
+            (state, *trim_controls)
+        })
+        .collect()
+}

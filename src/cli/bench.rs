@@ -1,0 +1,151 @@
+//! `skyfleet bench`: throughput of the ECS engine against the plain loop, in the same run.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::CliError;
+use crate::integrator::Integrator;
+use crate::model::airspeed::SpeedSpec;
+use crate::model::{AircraftDefinition, Controls, FlightModel, State};
+use crate::plain_loop::{PlainFleet, dispersed_cruise};
+use crate::systems::{Fleet, FleetConfig};
+use crate::trim::closed_form_level_trim;
+
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// Number of aircraft.
+    #[arg(long, default_value_t = 100_000)]
+    aircraft: usize,
+    /// Steps to time (after a warm-up of 5 % of them, at least 2).
+    #[arg(long, default_value_t = 200)]
+    steps: u64,
+    /// Worker threads (exactly this many).
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    #[arg(long, value_enum, default_value_t = Integrator::Rk4)]
+    integrator: Integrator,
+    /// Fixed step, s.
+    #[arg(long, default_value_t = 0.01)]
+    dt: f64,
+    /// Aircraft definition to fly (the §6 transport by default).
+    #[arg(long, default_value = "scenes/aircraft/transport.toml")]
+    aircraft_file: PathBuf,
+    /// Skip the plain-loop baseline.
+    #[arg(long)]
+    no_baseline: bool,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Also time the same run recorded to this MCAP file (fleet 10 Hz, first 16 aircraft at
+    /// 50 Hz) and report the logging overhead and bytes per aircraft-sample.
+    #[arg(long)]
+    record: Option<PathBuf>,
+}
+
+/// One timed run.
+struct Timing {
+    aircraft_steps_per_s: f64,
+    bytes_per_aircraft: f64,
+}
+
+pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    if args.aircraft == 0 || args.steps == 0 || args.threads == 0 {
+        return Err(CliError::input("--aircraft, --steps and --threads must be at least 1"));
+    }
+    let definition = AircraftDefinition::from_file(&args.aircraft_file).map_err(|e| CliError::input(e.to_string()))?;
+    let model = FlightModel::new(&definition).map_err(|e| CliError::input(e.to_string()))?;
+    let trim = closed_form_level_trim(&model, 5000.0, SpeedSpec::Mach(0.6))
+        .map_err(|e| CliError::input(format!("cannot trim {} at 5000 m, M 0.6: {e}", definition.name)))?;
+    let fleet = dispersed_cruise(&trim.state, &trim.controls, args.aircraft);
+    let ecs = time_ecs(args, model, &fleet)?;
+    let plain = (!args.no_baseline).then(|| time_plain(args, model, &fleet));
+    report(args, &ecs, plain.as_ref());
+    if let Some(path) = &args.record {
+        let recorded = super::bench_record::time_recorded(args.dt, args.integrator, args.threads, args.steps, model, &fleet, path)?;
+        super::bench_record::report(&recorded, args.aircraft, args.steps, args.json, ecs.aircraft_steps_per_s);
+    }
+    Ok(())
+}
+
+fn warmup_steps(args: &BenchArgs) -> u64 {
+    (args.steps / 20).max(2)
+}
+
+fn time_ecs(args: &BenchArgs, model: FlightModel, fleet: &[(State, Controls)]) -> Result<Timing, CliError> {
+    let before = resident_bytes();
+    let config = FleetConfig { dt_s: args.dt, integrator: args.integrator, threads: args.threads, ..FleetConfig::default() };
+    let mut engine = Fleet::new(config).map_err(|e| CliError::input(e.to_string()))?;
+    let model_ref = engine.add_model(model);
+    engine.spawn(fleet.iter().map(|(state, controls)| (model_ref, *state, *controls)));
+    engine.run(warmup_steps(args));
+    let start = Instant::now();
+    engine.run(args.steps);
+    let seconds = start.elapsed().as_secs_f64();
+    let bytes = resident_bytes().saturating_sub(before) as f64;
+    Ok(Timing { aircraft_steps_per_s: (fleet.len() as f64 * args.steps as f64) / seconds, bytes_per_aircraft: bytes / fleet.len() as f64 })
+}
+
+fn time_plain(args: &BenchArgs, model: FlightModel, fleet: &[(State, Controls)]) -> Timing {
+    let before = resident_bytes();
+    let mut plain = PlainFleet::new(model, args.dt, args.integrator, args.threads, FleetConfig::default().chunk_size);
+    for (state, controls) in fleet {
+        plain.push(*state, *controls);
+    }
+    for _ in 0..warmup_steps(args) {
+        plain.step();
+    }
+    let start = Instant::now();
+    for _ in 0..args.steps {
+        plain.step();
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let bytes = resident_bytes().saturating_sub(before) as f64;
+    Timing { aircraft_steps_per_s: (fleet.len() as f64 * args.steps as f64) / seconds, bytes_per_aircraft: bytes / fleet.len() as f64 }
+}
+
+fn report(args: &BenchArgs, ecs: &Timing, plain: Option<&Timing>) {
+    let ratio = plain.map(|p| ecs.aircraft_steps_per_s / p.aircraft_steps_per_s);
+    if args.json {
+        let value = serde_json::json!({
+            "aircraft": args.aircraft,
+            "steps": args.steps,
+            "threads": args.threads,
+            "integrator": format!("{:?}", args.integrator).to_lowercase(),
+            "dt_s": args.dt,
+            "aircraft_steps_per_s": ecs.aircraft_steps_per_s,
+            "ns_per_aircraft_step": 1e9 / ecs.aircraft_steps_per_s,
+            "bytes_per_aircraft": ecs.bytes_per_aircraft,
+            "plain_aircraft_steps_per_s": plain.map(|p| p.aircraft_steps_per_s),
+            "plain_bytes_per_aircraft": plain.map(|p| p.bytes_per_aircraft),
+            "ecs_over_plain": ratio,
+        });
+        println!("{value}");
+        return;
+    }
+    println!(
+        "{} aircraft × {} steps, {} thread(s), {:?}, dt {} s",
+        args.aircraft, args.steps, args.threads, args.integrator, args.dt
+    );
+    println!(
+        "ECS engine : {:>7.2} M aircraft-steps/s  {:>7.1} ns/aircraft-step  {:>6.0} bytes/aircraft",
+        ecs.aircraft_steps_per_s / 1e6,
+        1e9 / ecs.aircraft_steps_per_s,
+        ecs.bytes_per_aircraft
+    );
+    if let (Some(plain), Some(ratio)) = (plain, ratio) {
+        println!(
+            "plain loop : {:>7.2} M aircraft-steps/s  {:>7.1} ns/aircraft-step  {:>6.0} bytes/aircraft",
+            plain.aircraft_steps_per_s / 1e6,
+            1e9 / plain.aircraft_steps_per_s,
+            plain.bytes_per_aircraft
+        );
+        println!("ECS / plain: {ratio:.3}");
+    }
+}
+
+/// Resident set size of this process, bytes (Linux /proc; 0 where unavailable).
+fn resident_bytes() -> usize {
+    let statm = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
+    let pages: usize = statm.split_whitespace().nth(1).and_then(|v| v.parse().ok()).unwrap_or(0);
+    pages * 4096
+}

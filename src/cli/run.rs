@@ -1,0 +1,329 @@
+//! `skyfleet run SCENE` and `skyfleet check SCENE...`: validate, spawn, fly, record, report.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::CliError;
+use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, snapshot::RecordingPlan};
+use crate::scene::{self, GroupSetup, Scene};
+use crate::systems::controls::PlanEntry;
+use crate::systems::{EventKind, Fleet, FleetConfig};
+
+/// Exit code of a run ended by SIGINT/SIGTERM (its recording is still complete).
+pub const EXIT_INTERRUPTED: i32 = 130;
+
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Record to this MCAP file (overrides `[output] mcap`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Do not record, even if the scene names a file.
+    #[arg(long, conflicts_with = "out")]
+    no_record: bool,
+    /// Worker threads (overrides `[simulation] threads`).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Simulated seconds (overrides `[simulation] duration_s`; a whole number of steps).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Write a JSON report (summary, events, every aircraft's final state) to this file.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// Scene files to validate.
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+}
+
+/// `skyfleet check`: validates (and trims) every scene without flying.
+pub fn check(args: &CheckArgs) -> Result<(), CliError> {
+    for path in &args.scenes {
+        let scene = scene::load(path).map_err(|e| CliError::input(e.to_string()))?;
+        let groups = scene.groups().map_err(|e| CliError::input(e.to_string()))?;
+        println!(
+            "{}: ok ({} groups, {} aircraft, {} steps of {} s)",
+            path.display(),
+            groups.len(),
+            scene.aircraft_count(),
+            scene.steps(),
+            scene.file.simulation.dt_s
+        );
+    }
+    Ok(())
+}
+
+/// `skyfleet run`.
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    let mut scene = scene::load(&args.scene).map_err(|e| CliError::input(e.to_string()))?;
+    apply_overrides(&mut scene, args)?;
+    let groups = scene.groups().map_err(|e| CliError::input(e.to_string()))?;
+    let recording = recording_config(&scene, args)?;
+    let mut fleet = build_fleet(&scene, &groups, recording.as_ref())?;
+    let recorder = match &recording {
+        Some(config) => Some(record::install(&mut fleet, config).map_err(|e| CliError::input(format!("recording: {e}")))?),
+        None => None,
+    };
+    let interrupt = InterruptFlag::install().map_err(|e| CliError::input(format!("cannot install the signal handler: {e}")))?;
+    let flown = fly(&mut fleet, scene.steps(), &interrupt, args.quiet);
+    let recorded = finish_recording(recorder)?;
+    let summary = Summary::new(&scene, &mut fleet, &flown, recorded);
+    summary.print();
+    if let Some(path) = &args.report {
+        summary.write_report(path, &mut fleet)?;
+    }
+    if flown.interrupted {
+        return Err(CliError { message: format!("interrupted at t = {:.3} s; the recording is complete", flown.simulated_s), exit_code: EXIT_INTERRUPTED });
+    }
+    Ok(())
+}
+
+fn apply_overrides(scene: &mut Scene, args: &RunArgs) -> Result<(), CliError> {
+    let simulation = &mut scene.file.simulation;
+    if let Some(threads) = args.threads {
+        if !(1..=256).contains(&threads) {
+            return Err(CliError::input(format!("--threads {threads} is outside [1, 256]")));
+        }
+        simulation.threads = threads;
+    }
+    if let Some(duration) = args.duration {
+        let steps = duration / simulation.dt_s;
+        if !(duration > 0.0 && duration.is_finite()) || (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
+            return Err(CliError::input(format!(
+                "--duration {duration} s is not a positive whole number of steps of dt_s = {} s",
+                simulation.dt_s
+            )));
+        }
+        simulation.duration_s = duration;
+    }
+    Ok(())
+}
+
+/// The recording the scene and the options ask for, if any.
+fn recording_config(scene: &Scene, args: &RunArgs) -> Result<Option<RecordingConfig>, CliError> {
+    let path = match (&args.out, &scene.file.output.mcap, args.no_record) {
+        (_, _, true) => return Ok(None),
+        (Some(path), _, _) => path.clone(),
+        (None, Some(path), _) => PathBuf::from(path),
+        (None, None, _) => return Ok(None),
+    };
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| CliError::input(format!("cannot create {}: {e}", parent.display())))?;
+    }
+    let output = &scene.file.output;
+    let mut config = RecordingConfig::new(path);
+    config.start_epoch_ns = scene.start_epoch_ns;
+    config.fleet_rate_hz = output.fleet_rate_hz;
+    config.watch_rate_hz = output.watch_rate_hz;
+    config.watch_list = output.watch.clone().unwrap_or_else(|| record::default_watch_list(scene.aircraft_count()));
+    config.origin_latitude_deg = output.origin_latitude_deg;
+    config.origin_longitude_deg = output.origin_longitude_deg;
+    let simulation = &scene.file.simulation;
+    config.metadata.insert("scene".into(), scene.path.display().to_string());
+    config.metadata.insert("seed".into(), simulation.seed.to_string());
+    config.metadata.insert("threads".into(), simulation.threads.to_string());
+    config.metadata.insert("dt_s".into(), simulation.dt_s.to_string());
+    config.metadata.insert("integrator".into(), format!("{:?}", simulation.integrator).to_lowercase());
+    let name = scene.path.file_name().map_or("scene.toml".into(), |n| n.to_string_lossy().into_owned());
+    config.attachments.push(record::Attachment { name, media_type: "application/toml".into(), data: scene.text.clone().into_bytes() });
+    Ok(Some(config))
+}
+
+/// The fleet of the scene: models, plans and aircraft, spawned in group order.
+pub fn build_fleet(scene: &Scene, groups: &[GroupSetup], recording: Option<&RecordingConfig>) -> Result<Fleet, CliError> {
+    let simulation = &scene.file.simulation;
+    let observe_every = match recording {
+        Some(config) => RecordingPlan::new(simulation.dt_s, config.fleet_rate_hz, config.watch_rate_hz, config.flush_interval_s)
+            .map_err(|e| CliError::input(format!("[output]: {e}")))?
+            .observe_every(),
+        None => 0,
+    };
+    let config = FleetConfig {
+        dt_s: simulation.dt_s,
+        integrator: simulation.integrator,
+        threads: simulation.threads,
+        observe_every,
+        ..FleetConfig::default()
+    };
+    let mut fleet = Fleet::new(config).map_err(|e| CliError::input(e.to_string()))?;
+    let mut models = std::collections::BTreeMap::new();
+    for group in groups {
+        let model = *models.entry(group.model_name.clone()).or_insert_with(|| fleet.add_model(group.model));
+        let plan = (!group.plan.signals.is_empty() || group.plan.autopilot.is_some())
+            .then(|| fleet.add_plan(PlanEntry { plan: group.plan.clone(), scaling: group.scaling }));
+        fleet.spawn_planned(group.states.iter().map(|state| (model, *state, group.plan.base, plan)));
+    }
+    Ok(fleet)
+}
+
+/// What flying did.
+struct Flown {
+    steps: u64,
+    simulated_s: f64,
+    wall_s: f64,
+    interrupted: bool,
+}
+
+/// Steps the fleet, with a progress bar on a terminal and plain lines otherwise.
+fn fly(fleet: &mut Fleet, steps: u64, interrupt: &InterruptFlag, quiet: bool) -> Flown {
+    let progress = Progress::new(steps, quiet);
+    let start = Instant::now();
+    let mut done = 0;
+    while done < steps && !interrupt.is_set() {
+        fleet.step();
+        done += 1;
+        progress.update(done, fleet.time_s());
+    }
+    progress.finish();
+    Flown { steps: done, simulated_s: fleet.time_s(), wall_s: start.elapsed().as_secs_f64(), interrupted: done < steps }
+}
+
+/// Progress: indicatif on a terminal, a line every 10 % otherwise, nothing when quiet.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    steps: u64,
+    plain: bool,
+}
+
+impl Progress {
+    fn new(steps: u64, quiet: bool) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        let bar = (terminal && !quiet).then(|| {
+            let bar = indicatif::ProgressBar::new(steps);
+            let style = indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {msg}  ETA {eta}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+            bar.set_style(style);
+            bar
+        });
+        Progress { bar, steps, plain: !terminal && !quiet }
+    }
+
+    fn update(&self, done: u64, time_s: f64) {
+        if let Some(bar) = &self.bar {
+            if done % 64 == 0 || done == self.steps {
+                bar.set_position(done);
+                bar.set_message(format!("t = {time_s:.1} s"));
+            }
+        } else if self.plain && (done * 10 / self.steps.max(1)) != ((done - 1) * 10 / self.steps.max(1)) {
+            eprintln!("progress: {:>3}% ({done}/{} steps, t = {time_s:.2} s)", done * 100 / self.steps.max(1), self.steps);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+fn finish_recording(recorder: Option<RecordingHandle>) -> Result<Option<record::RecordingSummary>, CliError> {
+    recorder
+        .map(|handle| handle.finish().map_err(|e| CliError { message: format!("recording: {e}"), exit_code: 1 }))
+        .transpose()
+}
+
+/// The end-of-run summary.
+struct Summary {
+    scene: String,
+    aircraft: usize,
+    flown_steps: u64,
+    simulated_s: f64,
+    wall_s: f64,
+    interrupted: bool,
+    counts: crate::systems::EventCounts,
+    recording: Option<record::RecordingSummary>,
+}
+
+impl Summary {
+    fn new(scene: &Scene, fleet: &mut Fleet, flown: &Flown, recording: Option<record::RecordingSummary>) -> Self {
+        Summary {
+            scene: scene.path.display().to_string(),
+            aircraft: fleet.len(),
+            flown_steps: flown.steps,
+            simulated_s: flown.simulated_s,
+            wall_s: flown.wall_s,
+            interrupted: flown.interrupted,
+            counts: fleet.event_counts(5),
+            recording,
+        }
+    }
+
+    fn aircraft_steps_per_s(&self) -> f64 {
+        self.aircraft as f64 * self.flown_steps as f64 / self.wall_s.max(1e-9)
+    }
+
+    fn print(&self) {
+        println!(
+            "{}: {} aircraft, {:.2} s simulated in {:.2} s wall ({:.2} M aircraft-steps/s){}",
+            self.scene,
+            self.aircraft,
+            self.simulated_s,
+            self.wall_s,
+            self.aircraft_steps_per_s() / 1e6,
+            if self.interrupted { ", interrupted" } else { "" }
+        );
+        for (kind, count, first) in &self.counts.counts {
+            if *count > 0 {
+                let ids: Vec<String> = first.iter().map(u32::to_string).collect();
+                println!("  {:<20} {count:>8}  (first: {})", kind.name(), ids.join(", "));
+            }
+        }
+        if self.counts.counts.iter().all(|(_, count, _)| *count == 0) {
+            println!("  no events");
+        }
+        if let Some(recording) = &self.recording {
+            println!(
+                "  recorded {} ({} bytes, {:.1} bytes per aircraft-sample)",
+                recording.path.display(),
+                recording.bytes,
+                recording.bytes_per_aircraft_sample()
+            );
+        }
+    }
+
+    fn write_report(&self, path: &Path, fleet: &mut Fleet) -> Result<(), CliError> {
+        let events: Vec<_> = fleet
+            .events()
+            .iter()
+            .map(|e| serde_json::json!({"aircraft": e.aircraft.0, "kind": e.kind.name(), "time_s": e.time_s, "state": state_json(&e.state)}))
+            .collect();
+        let aircraft: Vec<_> = fleet
+            .states()
+            .into_iter()
+            .map(|(id, state, health)| {
+                serde_json::json!({"id": id.0, "status": health.status, "status_time_s": health.status_time_s, "state": state_json(&state)})
+            })
+            .collect();
+        let counts: serde_json::Map<String, serde_json::Value> =
+            EventKind::ALL.iter().map(|&kind| (kind.name().to_string(), serde_json::json!(self.counts.count(kind)))).collect();
+        let report = serde_json::json!({
+            "scene": self.scene,
+            "aircraft": self.aircraft,
+            "steps": self.flown_steps,
+            "simulated_s": self.simulated_s,
+            "wall_s": self.wall_s,
+            "aircraft_steps_per_s": self.aircraft_steps_per_s(),
+            "interrupted": self.interrupted,
+            "event_counts": counts,
+            "events": events,
+            "final": aircraft,
+            "recording": self.recording.as_ref().map(|r| r.path.display().to_string()),
+        });
+        let text = serde_json::to_string_pretty(&report).unwrap_or_default();
+        std::fs::write(path, text).map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))
+    }
+}
+
+fn state_json(state: &crate::model::State) -> serde_json::Value {
+    let names = crate::model::state::STATE_NAMES;
+    let values = state.to_array();
+    names.iter().zip(values).map(|(name, value)| (name.to_string(), serde_json::json!(value))).collect::<serde_json::Map<_, _>>().into()
+}

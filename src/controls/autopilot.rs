@@ -1,0 +1,251 @@
+//! A simple autopilot for the flight-path model: altitude or vertical-speed hold on the tail,
+//! airspeed hold on fuel flow, heading or bank-angle hold on the ailerons, with targets that
+//! change at scheduled times.
+//!
+//! Cascaded proportional–integral loops, linear and bounded; the gains are scaled by the
+//! aircraft's own control power so one set of defaults serves every shipped aircraft:
+//! - vertical: ḣ_c = clamp(k_h (h_c − h), ±ḣ_max), γ_c = asin(ḣ_c/V); δ_T = δ_T0 −
+//!   (k_γ e + k_γi ∫e) + k_q q, e = γ_c − γ2 (δ_T > 0 pitches nose down).
+//! - speed: f = f0 + k_v (V_c − V) + k_vi ∫(V_c − V), clamped to [0.135, 1].
+//! - lateral: φ_c = clamp(k_ψ wrap(ψ_c − ψ), ±φ_max) (or the bank target);
+//!   δ_A = k_φ (φ − φ_c) (δ_A > 0 rolls left).
+//!
+//! What it promises (tested on the shipped scenes): altitude captured to within 5 m of the
+//! target and held there, vertical speed within 0.5 m/s, airspeed within 1 m/s, heading
+//! within 0.5°, bank within 0.5°, each once the transient (30–60 s) has passed.
+
+use crate::model::airspeed::{self, SpeedSpec};
+use crate::model::environment;
+use crate::model::propulsion::{IDLE_FUEL_DEMAND, MAX_FUEL_DEMAND};
+use crate::model::{Controls, State};
+
+/// What the autopilot holds. `None` leaves that channel to the open-loop plan.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AutopilotTargets {
+    /// Altitude hold (geometric), m.
+    pub altitude_m: Option<f64>,
+    /// Vertical-speed hold, m/s (used when no altitude target is set).
+    pub vertical_speed_mps: Option<f64>,
+    /// Airspeed hold by fuel flow.
+    pub airspeed: Option<SpeedSpec>,
+    /// Heading hold, rad from North.
+    pub heading_rad: Option<f64>,
+    /// Bank-angle hold, rad (used when no heading target is set).
+    pub bank_rad: Option<f64>,
+}
+
+impl AutopilotTargets {
+    /// These targets with every target `change` sets replacing its counterpart. Setting an
+    /// altitude clears a vertical-speed target and vice versa; likewise heading and bank.
+    pub fn updated(&self, change: &AutopilotTargets) -> AutopilotTargets {
+        let mut next = *self;
+        if change.altitude_m.is_some() || change.vertical_speed_mps.is_some() {
+            next.altitude_m = change.altitude_m;
+            next.vertical_speed_mps = change.vertical_speed_mps;
+        }
+        if change.airspeed.is_some() {
+            next.airspeed = change.airspeed;
+        }
+        if change.heading_rad.is_some() || change.bank_rad.is_some() {
+            next.heading_rad = change.heading_rad;
+            next.bank_rad = change.bank_rad;
+        }
+        next
+    }
+}
+
+/// New targets from a time on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TargetChange {
+    pub at_s: f64,
+    pub targets: AutopilotTargets,
+}
+
+/// Loop gains (SI, radians).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AutopilotGains {
+    /// k_h, (m/s) per m.
+    pub altitude: f64,
+    /// k_γ, rad of tail per rad of flight-path error (before control-power scaling).
+    pub flight_path: f64,
+    /// k_γi, per second.
+    pub flight_path_integral: f64,
+    /// k_q, rad of tail per rad/s of pitch rate.
+    pub pitch_rate: f64,
+    /// k_v, fuel demand per m/s.
+    pub speed: f64,
+    /// k_vi, fuel demand per m.
+    pub speed_integral: f64,
+    /// k_ψ, rad of bank per rad of heading error.
+    pub heading: f64,
+    /// k_φ, rad of aileron per rad of bank error.
+    pub bank: f64,
+}
+
+impl Default for AutopilotGains {
+    fn default() -> Self {
+        AutopilotGains {
+            altitude: 0.08,
+            flight_path: 0.6,
+            flight_path_integral: 0.25,
+            pitch_rate: 0.4,
+            speed: 0.03,
+            speed_integral: 0.002,
+            heading: 1.5,
+            bank: 0.12,
+        }
+    }
+}
+
+/// The autopilot of one aircraft (its configuration; the memory is separate).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Autopilot {
+    pub targets: AutopilotTargets,
+    /// Target changes in time order.
+    pub schedule: Vec<TargetChange>,
+    /// Largest vertical speed the altitude hold commands, m/s.
+    pub max_vertical_speed_mps: f64,
+    /// Largest bank the heading hold commands, rad.
+    pub bank_limit_rad: f64,
+    pub gains: AutopilotGains,
+}
+
+/// Per-aircraft controller memory (integrators).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AutopilotMemory {
+    pub flight_path_integral_rad_s: f64,
+    pub speed_integral_m: f64,
+}
+
+/// Largest |γ_c| commanded, rad.
+const MAX_PATH_COMMAND_RAD: f64 = 0.35;
+/// Largest integrator contribution to the tail, rad.
+const MAX_TAIL_INTEGRAL_RAD: f64 = 0.2;
+
+impl Autopilot {
+    /// The targets in force at time t.
+    pub fn targets_at(&self, time_s: f64) -> AutopilotTargets {
+        self.schedule.iter().take_while(|change| change.at_s <= time_s).fold(self.targets, |t, c| t.updated(&c.targets))
+    }
+
+    /// The controls at t: the open-loop `u` with the held channels replaced; `scaling` adapts
+    /// the surface gains to the aircraft (see [`ControlScaling::for_model`]).
+    pub fn command(
+        &self,
+        time_s: f64,
+        dt_s: f64,
+        state: &State,
+        open_loop: &Controls,
+        scaling: &ControlScaling,
+        memory: &mut AutopilotMemory,
+    ) -> Controls {
+        let targets = self.targets_at(time_s);
+        let mut u = *open_loop;
+        if let Some(path_command) = self.path_command(&targets, state) {
+            u.tail_rad = self.tail_command(path_command, dt_s, state, open_loop.tail_rad, scaling, memory);
+        }
+        if let Some(speed) = targets.airspeed {
+            u.fuel_demand = self.fuel_command(speed, dt_s, state, open_loop.fuel_demand, memory);
+        }
+        if let Some(bank_command) = self.bank_command(&targets, state) {
+            u.aileron_rad = self.gains.bank * scaling.aileron_per_roll_authority * (state.bank_rad - bank_command);
+        }
+        u
+    }
+
+    /// γ_c from the altitude or vertical-speed target, rad.
+    fn path_command(&self, targets: &AutopilotTargets, state: &State) -> Option<f64> {
+        let limit = self.max_vertical_speed_mps;
+        let vertical_speed = match (targets.altitude_m, targets.vertical_speed_mps) {
+            (Some(altitude), _) => (self.gains.altitude * (altitude - state.altitude_m)).clamp(-limit, limit),
+            (None, Some(vertical_speed)) => vertical_speed,
+            (None, None) => return None,
+        };
+        let sine = (vertical_speed / state.airspeed_mps).clamp(-MAX_PATH_COMMAND_RAD.sin(), MAX_PATH_COMMAND_RAD.sin());
+        Some(sine.asin())
+    }
+
+    fn tail_command(
+        &self,
+        path_command: f64,
+        dt_s: f64,
+        state: &State,
+        base_tail_rad: f64,
+        scaling: &ControlScaling,
+        memory: &mut AutopilotMemory,
+    ) -> f64 {
+        let gains = &self.gains;
+        let error = path_command - state.flight_path_rad;
+        let integral_limit = MAX_TAIL_INTEGRAL_RAD / (gains.flight_path_integral * scaling.tail_per_pitch_authority);
+        memory.flight_path_integral_rad_s = (memory.flight_path_integral_rad_s + error * dt_s).clamp(-integral_limit, integral_limit);
+        let nose_up = gains.flight_path * error + gains.flight_path_integral * memory.flight_path_integral_rad_s
+            - gains.pitch_rate * state.pitch_rate_radps;
+        base_tail_rad - scaling.tail_per_pitch_authority * nose_up
+    }
+
+    fn fuel_command(&self, speed: SpeedSpec, dt_s: f64, state: &State, base_fuel: f64, memory: &mut AutopilotMemory) -> f64 {
+        let atmosphere = environment::evaluate(state.altitude_m, &Default::default()).atmosphere;
+        let error = airspeed::true_airspeed_mps(speed, &atmosphere) - state.airspeed_mps;
+        let unclamped = base_fuel + self.gains.speed * error + self.gains.speed_integral * memory.speed_integral_m;
+        // Anti-windup: integrate inside the range, or when the error drives the demand back in.
+        let winding_up = (unclamped > MAX_FUEL_DEMAND && error > 0.0) || (unclamped < IDLE_FUEL_DEMAND && error < 0.0);
+        if !winding_up {
+            memory.speed_integral_m += error * dt_s;
+        }
+        unclamped.clamp(IDLE_FUEL_DEMAND, MAX_FUEL_DEMAND)
+    }
+
+    /// φ_c from the heading or bank target, rad.
+    fn bank_command(&self, targets: &AutopilotTargets, state: &State) -> Option<f64> {
+        let limit = self.bank_limit_rad;
+        match (targets.heading_rad, targets.bank_rad) {
+            (Some(heading), _) => Some((self.gains.heading * wrap_pi(heading - state.heading_rad)).clamp(-limit, limit)),
+            (None, Some(bank)) => Some(bank.clamp(-limit, limit)),
+            (None, None) => None,
+        }
+    }
+}
+
+/// How strongly this aircraft's surfaces act, so gains in "rad of response" map to rad of
+/// deflection: tail per unit of nose-up demand, aileron per unit of roll demand.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlScaling {
+    pub tail_per_pitch_authority: f64,
+    pub aileron_per_roll_authority: f64,
+}
+
+/// ∂q̇/∂δ_T and ∂ṗ/∂δ_A of the reference the default gains were tuned on (the §6 transport
+/// at 5 km, M 0.6), 1/s² per rad.
+const REFERENCE_PITCH_POWER: f64 = 9.9;
+const REFERENCE_ROLL_POWER: f64 = 20.9;
+
+impl ControlScaling {
+    /// Scaling from the model's control power at a state (central differences of q̇ in δ_T
+    /// and ṗ in δ_A), relative to the reference aircraft.
+    pub fn for_model(model: &crate::model::FlightModel, state: &State, controls: &Controls) -> Self {
+        let step = 1e-4;
+        let rate = |tail: f64, aileron: f64| {
+            let u = Controls { tail_rad: controls.tail_rad + tail, aileron_rad: controls.aileron_rad + aileron, ..*controls };
+            model.derivative(state, &u)
+        };
+        let pitch_power = (rate(step, 0.0).pitch_rate_radps - rate(-step, 0.0).pitch_rate_radps).abs() / (2.0 * step);
+        let roll_power = (rate(0.0, step).roll_rate_radps - rate(0.0, -step).roll_rate_radps).abs() / (2.0 * step);
+        let ratio = |reference: f64, power: f64| if power > 1e-9 && power.is_finite() { reference / power } else { 1.0 };
+        ControlScaling {
+            tail_per_pitch_authority: ratio(REFERENCE_PITCH_POWER, pitch_power),
+            aileron_per_roll_authority: ratio(REFERENCE_ROLL_POWER, roll_power),
+        }
+    }
+}
+
+impl Default for ControlScaling {
+    fn default() -> Self {
+        ControlScaling { tail_per_pitch_authority: 1.0, aileron_per_roll_authority: 1.0 }
+    }
+}
+
+/// An angle wrapped to (−π, π].
+pub fn wrap_pi(angle_rad: f64) -> f64 {
+    let wrapped = angle_rad.rem_euclid(std::f64::consts::TAU);
+    if wrapped > std::f64::consts::PI { wrapped - std::f64::consts::TAU } else { wrapped }
+}

@@ -1,0 +1,327 @@
+//! Recording a run to MCAP for Foxglove and Rerun (protobuf, zstd chunks).
+//!
+//! The simulation side ([`crate::systems::output`]) copies each logged instant into a recycled
+//! [`Frame`] and hands it over a bounded channel (back-pressure: memory stays bounded) to one
+//! writer thread that encodes, compresses and writes. Log time is the scene's start epoch plus
+//! simulated time, so the same run gives the same file.
+//!
+//! Topics (their number does not depend on the fleet size):
+//!
+//! | topic | schema | rate |
+//! |---|---|---|
+//! | `/fleet/state` | `skyfleet.FleetState` (struct of arrays, all aircraft) | fleet rate |
+//! | `/fleet/poses` | `foxglove.PosesInFrame` (all aircraft, frame `enu`) | fleet rate |
+//! | `/aircraft/NNNN/fix` | `foxglove.LocationFix` (with colour) | watch rate |
+//! | `/aircraft/NNNN/transform` | `foxglove.FrameTransform` (`enu` → `aircraft_NNNN`) | watch rate |
+//! | `/aircraft/NNNN/state` | `skyfleet.AircraftState` (x, u, Table 1.2 outputs) | watch rate |
+//! | `/events` | `skyfleet.Event` | as they happen |
+//! | `/log` | `foxglove.Log` (the same events as text) | as they happen |
+//!
+//! Use: build the fleet and spawn its aircraft with `observe_every` from
+//! [`RecordingPlan::observe_every`], [`install`] the recorder, step, then
+//! [`RecordingHandle::finish`]. The file is written as `NAME.mcap.part` and renamed when
+//! complete; after a crash, [`recover::recover`] rebuilds a valid file from what was flushed.
+
+pub mod epoch;
+pub mod geo;
+pub mod inspect;
+pub mod interrupt;
+pub mod recover;
+pub mod schema;
+pub mod snapshot;
+pub mod writer;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::thread::JoinHandle;
+
+use bevy_ecs::prelude::*;
+
+pub use snapshot::{Frame, RecordingPlan, WatchSample, steps_per_sample};
+pub use writer::WriterTotals;
+
+use crate::systems::output::{Recorder, add_recorder_systems};
+use crate::systems::{Aircraft, Fleet, SimClock};
+use writer::ToWriter;
+
+/// Topic, frame and record names of a recording.
+pub mod topics {
+    pub const FLEET_STATE: &str = "/fleet/state";
+    pub const FLEET_POSES: &str = "/fleet/poses";
+    pub const EVENTS: &str = "/events";
+    pub const LOG: &str = "/log";
+    /// Leaf names of the per-aircraft topics `/aircraft/NNNN/LEAF`.
+    pub const FIX: &str = "fix";
+    pub const TRANSFORM: &str = "transform";
+    pub const STATE: &str = "state";
+    /// The local East-North-Up frame about the scene origin (x East, y North, z up, m).
+    pub const LOCAL_FRAME: &str = "enu";
+    /// Name of the metadata record.
+    pub const METADATA_NAME: &str = "skyfleet";
+
+    /// `/aircraft/NNNN/LEAF` for a watched aircraft.
+    pub fn watch(id: u32, leaf: &str) -> String {
+        format!("/aircraft/{id:04}/{leaf}")
+    }
+
+    /// The body frame name of an aircraft, `aircraft_NNNN`.
+    pub fn aircraft_frame(id: u32) -> String {
+        format!("aircraft_{id:04}")
+    }
+}
+
+/// Most watched aircraft (three channels each; channel ids are u16).
+pub const MAX_WATCH_LIST: usize = 4096;
+/// Watched aircraft when a scene names none: the first this many.
+pub const DEFAULT_WATCH_COUNT: u32 = 16;
+/// Frames that may wait for the writer before the simulation blocks (back-pressure).
+pub const FRAME_QUEUE: usize = 8;
+
+/// A file stored in the recording (e.g. the scene).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Attachment {
+    pub name: String,
+    pub media_type: String,
+    pub data: Vec<u8>,
+}
+
+/// What to record and where.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordingConfig {
+    /// Final file name (written as `path` + `.part` until finished).
+    pub path: PathBuf,
+    /// UTC instant of t = 0, ns since 1970 (see [`epoch::parse_utc_ns`]); at least 1980.
+    pub start_epoch_ns: u64,
+    /// Fleet-wide topics, Hz (0: off). 1/rate must be a whole number of steps.
+    pub fleet_rate_hz: f64,
+    /// Watch-list topics, Hz (0: off). 1/rate must be a whole number of steps.
+    pub watch_rate_hz: f64,
+    /// Aircraft ids with their own map, 3D and state topics.
+    pub watch_list: Vec<u32>,
+    /// Scene origin (e = n = 0) on WGS-84, degrees.
+    pub origin_latitude_deg: f64,
+    pub origin_longitude_deg: f64,
+    /// Close the chunk and flush at least this often, simulated s (default 1).
+    pub flush_interval_s: f64,
+    /// Extra metadata (the run command puts `scene`, `seed`, `threads` here).
+    pub metadata: BTreeMap<String, String>,
+    pub attachments: Vec<Attachment>,
+}
+
+impl RecordingConfig {
+    /// Defaults: start 2025-01-01T00:00:00Z, fleet 10 Hz, watch 50 Hz, empty watch list,
+    /// origin (0°, 0°), flush every simulated second.
+    pub fn new(path: impl Into<PathBuf>) -> Self {
+        RecordingConfig {
+            path: path.into(),
+            start_epoch_ns: epoch::DEFAULT_START_NS,
+            fleet_rate_hz: 10.0,
+            watch_rate_hz: 50.0,
+            watch_list: Vec::new(),
+            origin_latitude_deg: 0.0,
+            origin_longitude_deg: 0.0,
+            flush_interval_s: 1.0,
+            metadata: BTreeMap::new(),
+            attachments: Vec::new(),
+        }
+    }
+}
+
+/// The default watch list of a fleet of `fleet_size`: ids 0..min(16, N).
+pub fn default_watch_list(fleet_size: usize) -> Vec<u32> {
+    (0..DEFAULT_WATCH_COUNT.min(fleet_size as u32)).collect()
+}
+
+/// Why recording failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{context}: {source}")]
+    Io { context: String, source: std::io::Error },
+    #[error("MCAP: {0}")]
+    Mcap(#[from] mcap::McapError),
+    #[error("the {topic} rate {rate_hz} Hz is not a whole number of {dt_s} s steps (1/rate/dt must be an integer ≥ 1)")]
+    Rate { topic: String, rate_hz: f64, dt_s: f64 },
+    #[error("{0}")]
+    Config(String),
+    #[error("the recording writer thread panicked")]
+    WriterPanicked,
+}
+
+impl RecordError {
+    pub(crate) fn io(context: impl Into<String>, source: std::io::Error) -> Self {
+        RecordError::Io { context: context.into(), source }
+    }
+}
+
+/// What a finished recording holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordingSummary {
+    pub path: PathBuf,
+    pub bytes: u64,
+    pub totals: WriterTotals,
+}
+
+impl RecordingSummary {
+    /// File bytes per aircraft-sample (fleet snapshot entries plus watch-list samples).
+    pub fn bytes_per_aircraft_sample(&self) -> f64 {
+        self.bytes as f64 / self.totals.aircraft_samples.max(1) as f64
+    }
+}
+
+/// The running recording: finish it to get a complete file.
+pub struct RecordingHandle {
+    sender: mpsc::SyncSender<ToWriter>,
+    thread: Option<JoinHandle<Result<WriterTotals, RecordError>>>,
+    part_path: PathBuf,
+    path: PathBuf,
+    plan: RecordingPlan,
+}
+
+/// `NAME.mcap` → `NAME.mcap.part`.
+pub fn part_path(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".part");
+    PathBuf::from(name)
+}
+
+/// Installs the recorder into a fleet whose aircraft are spawned: checks the config against
+/// the fleet (rates in whole steps, `observe_every`, watch list), opens `path.part`, writes the
+/// header, schemas, channels, metadata and attachments, starts the writer thread and adds the
+/// output systems to the fleet's schedule.
+pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingHandle, RecordError> {
+    let clock = *fleet.world_mut().resource::<SimClock>();
+    let plan = RecordingPlan::new(clock.dt_s, config.fleet_rate_hz, config.watch_rate_hz, config.flush_interval_s)?;
+    check_config(&plan, &clock, config, fleet.len())?;
+    let origin = geo::GeoOrigin::new(config.origin_latitude_deg, config.origin_longitude_deg).ok_or_else(|| {
+        RecordError::Config(format!(
+            "origin ({}, {}) is not a latitude in (-90, 90) and longitude in [-180, 180] degrees",
+            config.origin_latitude_deg, config.origin_longitude_deg
+        ))
+    })?;
+    let watch_entities = watch_entities(fleet, &config.watch_list)?;
+    let part = part_path(&config.path);
+    let file = std::fs::File::create(&part).map_err(|e| RecordError::io(format!("cannot create {}", part.display()), e))?;
+    let metadata = recording_metadata(config, &clock, fleet.len());
+    let writer = writer::open(file, config, origin, metadata)?;
+    let (sender, frames) = mpsc::sync_channel(FRAME_QUEUE);
+    let (recycle, free) = mpsc::sync_channel(FRAME_QUEUE + 2);
+    let thread = std::thread::Builder::new()
+        .name("skyfleet-recorder".into())
+        .spawn(move || writer::run(writer, frames, recycle))
+        .map_err(|e| RecordError::io("cannot start the writer thread", e))?;
+    let recorder = Recorder::new(plan, sender.clone(), free, watch_entities, fleet.len());
+    fleet.world_mut().insert_resource(recorder);
+    add_recorder_systems(fleet)?;
+    Ok(RecordingHandle { sender, thread: Some(thread), part_path: part, path: config.path.clone(), plan })
+}
+
+fn check_config(plan: &RecordingPlan, clock: &SimClock, config: &RecordingConfig, fleet_size: usize) -> Result<(), RecordError> {
+    if !plan.accepts_observe_every(clock.observe_every) {
+        return Err(RecordError::Config(format!(
+            "the fleet observes every {} steps but the fleet topic needs every {} (use observe_every = {})",
+            clock.observe_every,
+            plan.fleet_every_steps,
+            plan.observe_every()
+        )));
+    }
+    if config.start_epoch_ns < epoch::EARLIEST_START_NS {
+        return Err(RecordError::Config(format!(
+            "start epoch {} is before 1980: viewers need a real UTC time",
+            epoch::format_utc(config.start_epoch_ns)
+        )));
+    }
+    if config.watch_list.len() > MAX_WATCH_LIST {
+        return Err(RecordError::Config(format!("watch list of {} aircraft: at most {MAX_WATCH_LIST}", config.watch_list.len())));
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for &id in &config.watch_list {
+        if id as usize >= fleet_size || !seen.insert(id) {
+            return Err(RecordError::Config(format!(
+                "watch list: aircraft {id} is duplicated or not in the fleet of {fleet_size} (spawn before installing)"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The entities of the watch list, in its order.
+fn watch_entities(fleet: &mut Fleet, watch_list: &[u32]) -> Result<Vec<Entity>, RecordError> {
+    let world = fleet.world_mut();
+    let mut by_id = std::collections::HashMap::new();
+    for (entity, aircraft) in world.query::<(Entity, &Aircraft)>().iter(world) {
+        by_id.insert(aircraft.id.0, entity);
+    }
+    watch_list
+        .iter()
+        .map(|id| by_id.get(id).copied().ok_or_else(|| RecordError::Config(format!("watch list: no aircraft {id}"))))
+        .collect()
+}
+
+/// The metadata record: the caller's entries plus what the recorder knows.
+fn recording_metadata(config: &RecordingConfig, clock: &SimClock, fleet_size: usize) -> BTreeMap<String, String> {
+    let mut metadata = config.metadata.clone();
+    let watch: Vec<String> = config.watch_list.iter().map(u32::to_string).collect();
+    let facts = [
+        ("skyfleet_version", env!("CARGO_PKG_VERSION").to_string()),
+        ("aircraft", fleet_size.to_string()),
+        ("dt_s", clock.dt_s.to_string()),
+        ("integrator", format!("{:?}", clock.integrator).to_lowercase()),
+        ("start_epoch", epoch::format_utc(config.start_epoch_ns)),
+        ("fleet_rate_hz", config.fleet_rate_hz.to_string()),
+        ("watch_rate_hz", config.watch_rate_hz.to_string()),
+        ("watch_list", watch.join(",")),
+        ("origin_latitude_deg", config.origin_latitude_deg.to_string()),
+        ("origin_longitude_deg", config.origin_longitude_deg.to_string()),
+        ("local_frame", topics::LOCAL_FRAME.to_string()),
+    ];
+    for (key, value) in facts {
+        metadata.insert(key.to_string(), value);
+    }
+    metadata
+}
+
+impl RecordingHandle {
+    /// Where the finished file goes.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Where the file is while recording.
+    pub fn part_path(&self) -> &Path {
+        &self.part_path
+    }
+
+    pub fn plan(&self) -> RecordingPlan {
+        self.plan
+    }
+
+    /// Writes what the simulation has handed over, finishes the file (summary and footer),
+    /// and renames `NAME.part` to `NAME`. Call between steps, after the last one.
+    pub fn finish(mut self) -> Result<RecordingSummary, RecordError> {
+        let totals = self.join()?;
+        std::fs::rename(&self.part_path, &self.path).map_err(|e| {
+            RecordError::io(format!("cannot rename {} to {}", self.part_path.display(), self.path.display()), e)
+        })?;
+        let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
+        Ok(RecordingSummary { path: self.path.clone(), bytes, totals })
+    }
+
+    fn join(&mut self) -> Result<WriterTotals, RecordError> {
+        // A failed send means the writer already stopped: its result says why.
+        let _ = self.sender.send(ToWriter::Finish);
+        match self.thread.take() {
+            Some(thread) => thread.join().map_err(|_| RecordError::WriterPanicked)?,
+            None => Err(RecordError::Config("the recording is already finished".into())),
+        }
+    }
+}
+
+impl Drop for RecordingHandle {
+    /// A handle dropped without `finish` still completes the file, but leaves it as `.part`.
+    fn drop(&mut self) {
+        if self.thread.is_some() {
+            let _ = self.join();
+        }
+    }
+}

@@ -1,0 +1,372 @@
+//! The writer thread: turns [`Frame`]s into protobuf messages on MCAP channels, with zstd
+//! chunks, and flushes when the simulation says so. All the recording's I/O and compression
+//! happen here, never on simulation threads.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::sync::mpsc::{Receiver, SyncSender};
+
+use foxglove::Encode;
+use foxglove::messages::{
+    Color, FrameTransform, LocationFix, Log, Pose, PosesInFrame, Quaternion, Timestamp, Vector3, log::Level,
+};
+use mcap::records::MessageHeader;
+use mcap::{Compression, WriteOptions};
+
+use super::geo::{GeoOrigin, attitude_enu, velocity_enu_mps};
+use super::schema::{AircraftState, Event, FleetState, SkyfleetMessage};
+use super::snapshot::{Frame, WatchSample};
+use super::{RecordError, RecordingConfig, topics};
+use crate::systems::{EventKind, FleetEvent};
+
+/// Target uncompressed chunk size (chunks also close at every flush).
+pub const CHUNK_SIZE_BYTES: u64 = 2 * 1024 * 1024;
+
+pub(crate) type McapFile = mcap::Writer<BufWriter<File>>;
+
+/// What the simulation sends the writer thread.
+pub(crate) enum ToWriter {
+    Frame(Box<Frame>),
+    /// Write nothing more: finish the file.
+    Finish,
+}
+
+/// The three channels of one watched aircraft, with its reused foxglove messages.
+struct WatchChannels {
+    fix: u16,
+    transform: u16,
+    state: u16,
+    fix_message: LocationFix,
+    transform_message: FrameTransform,
+}
+
+/// Channel ids of a recording; their number does not depend on the fleet size.
+struct Channels {
+    fleet_state: u16,
+    fleet_poses: u16,
+    events: u16,
+    log: u16,
+    watch: Vec<WatchChannels>,
+}
+
+/// Counts the writer keeps for the summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WriterTotals {
+    pub messages: u64,
+    pub fleet_samples: u64,
+    /// Aircraft entries in fleet snapshots plus watch-list samples.
+    pub aircraft_samples: u64,
+    pub watch_samples: u64,
+    pub events: u64,
+    pub flushes: u64,
+    pub first_log_time_ns: Option<u64>,
+    pub last_log_time_ns: Option<u64>,
+}
+
+/// The open file, with what every message write needs.
+struct Sink {
+    mcap: McapFile,
+    /// Next sequence number per channel id.
+    sequences: Vec<u32>,
+    /// Reused encoding buffer.
+    buffer: Vec<u8>,
+    totals: WriterTotals,
+}
+
+/// The open recording and the reusable messages of the writer thread.
+pub(crate) struct RecordWriter {
+    sink: Sink,
+    channels: Channels,
+    start_epoch_ns: u64,
+    origin: GeoOrigin,
+    poses: PosesInFrame,
+}
+
+/// Opens the MCAP writer on `file`: header, schemas, channels, the metadata record and the
+/// attachments (all before the first chunk, so a truncated file keeps them).
+pub(crate) fn open(
+    file: File,
+    config: &RecordingConfig,
+    origin: GeoOrigin,
+    metadata: BTreeMap<String, String>,
+) -> Result<RecordWriter, RecordError> {
+    let options = WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .chunk_size(Some(CHUNK_SIZE_BYTES))
+        .compression_threads(0);
+    let mut mcap = options.create(BufWriter::with_capacity(1 << 20, file))?;
+    let channels = add_channels(&mut mcap, &config.watch_list)?;
+    mcap.write_metadata(&mcap::records::Metadata { name: topics::METADATA_NAME.to_string(), metadata })?;
+    for attachment in &config.attachments {
+        mcap.attach(&mcap::Attachment {
+            log_time: config.start_epoch_ns,
+            create_time: config.start_epoch_ns,
+            name: attachment.name.clone(),
+            media_type: attachment.media_type.clone(),
+            data: std::borrow::Cow::Borrowed(&attachment.data),
+        })?;
+    }
+    let max_channel = channels.watch.iter().map(|w| w.state.max(w.fix).max(w.transform)).max().unwrap_or(channels.log);
+    let sink = Sink {
+        mcap,
+        sequences: vec![0; max_channel as usize + 1],
+        buffer: Vec::with_capacity(1 << 16),
+        totals: WriterTotals::default(),
+    };
+    Ok(RecordWriter {
+        sink,
+        channels,
+        start_epoch_ns: config.start_epoch_ns,
+        origin,
+        poses: PosesInFrame { frame_id: topics::LOCAL_FRAME.to_string(), ..Default::default() },
+    })
+}
+
+fn add_channels(mcap: &mut McapFile, watch_list: &[u32]) -> Result<Channels, RecordError> {
+    let fleet_state = add_skyfleet_channel::<FleetState>(mcap, topics::FLEET_STATE)?;
+    let fleet_poses = add_foxglove_channel::<PosesInFrame>(mcap, topics::FLEET_POSES)?;
+    let events = add_skyfleet_channel::<Event>(mcap, topics::EVENTS)?;
+    let log = add_foxglove_channel::<Log>(mcap, topics::LOG)?;
+    let mut watch = Vec::with_capacity(watch_list.len());
+    for (slot, &id) in watch_list.iter().enumerate() {
+        let fix_message = LocationFix {
+            frame_id: topics::aircraft_frame(id),
+            color: Some(palette_color(slot)),
+            ..Default::default()
+        };
+        let transform_message = FrameTransform {
+            parent_frame_id: topics::LOCAL_FRAME.to_string(),
+            child_frame_id: topics::aircraft_frame(id),
+            ..Default::default()
+        };
+        watch.push(WatchChannels {
+            fix: add_foxglove_channel::<LocationFix>(mcap, &topics::watch(id, topics::FIX))?,
+            transform: add_foxglove_channel::<FrameTransform>(mcap, &topics::watch(id, topics::TRANSFORM))?,
+            state: add_skyfleet_channel::<AircraftState>(mcap, &topics::watch(id, topics::STATE))?,
+            fix_message,
+            transform_message,
+        });
+    }
+    Ok(Channels { fleet_state, fleet_poses, events, log, watch })
+}
+
+fn add_skyfleet_channel<M: SkyfleetMessage>(mcap: &mut McapFile, topic: &str) -> Result<u16, RecordError> {
+    let schema = mcap.add_schema(&M::full_name(), "protobuf", &M::descriptor_set())?;
+    Ok(mcap.add_channel(schema, topic, "protobuf", &BTreeMap::new())?)
+}
+
+fn add_foxglove_channel<M: Encode>(mcap: &mut McapFile, topic: &str) -> Result<u16, RecordError> {
+    let schema = M::get_schema().ok_or_else(|| RecordError::Config(format!("no schema for {topic}")))?;
+    let schema_id = mcap.add_schema(&schema.name, &schema.encoding, &schema.data)?;
+    Ok(mcap.add_channel(schema_id, topic, &M::get_message_encoding(), &BTreeMap::new())?)
+}
+
+/// Distinct colours for the watch list (Okabe–Ito palette, colour-blind safe), cycling.
+fn palette_color(slot: usize) -> Color {
+    const PALETTE: [[f64; 3]; 8] = [
+        [0.902, 0.624, 0.0],
+        [0.337, 0.706, 0.914],
+        [0.0, 0.620, 0.451],
+        [0.941, 0.894, 0.259],
+        [0.0, 0.447, 0.698],
+        [0.835, 0.369, 0.0],
+        [0.800, 0.475, 0.655],
+        [0.6, 0.6, 0.6],
+    ];
+    let [r, g, b] = PALETTE[slot % PALETTE.len()];
+    Color { r, g, b, a: 1.0 }
+}
+
+/// The writer thread's loop: writes frames until `Finish` (or every sender is gone), sending
+/// each frame back for reuse, then finishes the file. Returns the totals.
+pub(crate) fn run(
+    mut writer: RecordWriter,
+    frames: Receiver<ToWriter>,
+    recycle: SyncSender<Box<Frame>>,
+) -> Result<WriterTotals, RecordError> {
+    for message in frames {
+        match message {
+            ToWriter::Frame(frame) => {
+                writer.write_frame(&frame)?;
+                // Full or gone: the simulation allocates a fresh frame instead.
+                let _ = recycle.try_send(frame);
+            }
+            ToWriter::Finish => break,
+        }
+    }
+    writer.finish()
+}
+
+impl RecordWriter {
+    fn write_frame(&mut self, frame: &Frame) -> Result<(), RecordError> {
+        let log_time_ns = self.log_time_ns(frame.time_s);
+        if frame.has_fleet {
+            self.write_fleet(&frame.fleet, log_time_ns)?;
+        }
+        for sample in &frame.watch {
+            self.write_watch(sample, log_time_ns)?;
+        }
+        for event in &frame.events {
+            self.write_event(event)?;
+        }
+        if frame.flush {
+            self.sink.mcap.flush()?;
+            self.sink.totals.flushes += 1;
+        }
+        Ok(())
+    }
+
+    /// Log time of simulated instant t: the start epoch plus t, ns.
+    fn log_time_ns(&self, time_s: f64) -> u64 {
+        self.start_epoch_ns.saturating_add((time_s.max(0.0) * 1e9).round() as u64)
+    }
+
+    fn write_fleet(&mut self, fleet: &FleetState, log_time_ns: u64) -> Result<(), RecordError> {
+        self.sink.write(self.channels.fleet_state, log_time_ns, fleet)?;
+        fill_poses(&mut self.poses, fleet, timestamp(log_time_ns));
+        self.sink.write(self.channels.fleet_poses, log_time_ns, &self.poses)?;
+        self.sink.totals.fleet_samples += 1;
+        self.sink.totals.aircraft_samples += fleet.len() as u64;
+        Ok(())
+    }
+
+    fn write_watch(&mut self, sample: &WatchSample, log_time_ns: u64) -> Result<(), RecordError> {
+        let Some(channels) = self.channels.watch.get_mut(sample.slot as usize) else {
+            return Ok(());
+        };
+        let stamp = timestamp(log_time_ns);
+        update_location_fix(&mut channels.fix_message, &sample.state, &self.origin, stamp);
+        update_frame_transform(&mut channels.transform_message, &sample.state, stamp);
+        self.sink.write(channels.fix, log_time_ns, &channels.fix_message)?;
+        self.sink.write(channels.transform, log_time_ns, &channels.transform_message)?;
+        self.sink.write(channels.state, log_time_ns, &sample.state)?;
+        self.sink.totals.watch_samples += 1;
+        self.sink.totals.aircraft_samples += 1;
+        Ok(())
+    }
+
+    fn write_event(&mut self, event: &FleetEvent) -> Result<(), RecordError> {
+        let log_time_ns = self.log_time_ns(event.time_s);
+        let message = event_message(event);
+        let log = Log {
+            timestamp: Some(timestamp(log_time_ns)),
+            level: event_level(event.kind) as i32,
+            message: describe_event(event),
+            name: topics::aircraft_frame(event.aircraft.0),
+            file: String::new(),
+            line: 0,
+        };
+        self.sink.write(self.channels.events, log_time_ns, &message)?;
+        self.sink.write(self.channels.log, log_time_ns, &log)?;
+        self.sink.totals.events += 1;
+        Ok(())
+    }
+
+    /// Summary section and footer, then the OS buffers to disk.
+    fn finish(self) -> Result<WriterTotals, RecordError> {
+        self.sink.finish()
+    }
+}
+
+impl Sink {
+    /// Encodes `message` into the reused buffer and writes it on `channel`.
+    fn write<M: prost::Message>(&mut self, channel: u16, log_time_ns: u64, message: &M) -> Result<(), RecordError> {
+        self.buffer.clear();
+        message.encode(&mut self.buffer).map_err(|e| RecordError::Config(format!("protobuf encoding: {e}")))?;
+        let sequence = &mut self.sequences[channel as usize];
+        let header = MessageHeader { channel_id: channel, sequence: *sequence, log_time: log_time_ns, publish_time: log_time_ns };
+        *sequence = sequence.wrapping_add(1);
+        self.mcap.write_to_known_channel(&header, &self.buffer)?;
+        self.totals.messages += 1;
+        self.totals.first_log_time_ns.get_or_insert(log_time_ns);
+        self.totals.last_log_time_ns = Some(self.totals.last_log_time_ns.map_or(log_time_ns, |t| t.max(log_time_ns)));
+        Ok(())
+    }
+
+    fn finish(mut self) -> Result<WriterTotals, RecordError> {
+        self.mcap.finish()?;
+        let file = self.mcap.into_inner().into_inner().map_err(|e| RecordError::io("flushing the recording", e.into_error()))?;
+        file.sync_all().map_err(|e| RecordError::io("syncing the recording", e))?;
+        Ok(self.totals)
+    }
+}
+
+/// foxglove timestamp of a log time (saturating past 2106).
+fn timestamp(log_time_ns: u64) -> Timestamp {
+    let sec = u32::try_from(log_time_ns / 1_000_000_000).unwrap_or(u32::MAX);
+    Timestamp::new_checked(sec, (log_time_ns % 1_000_000_000) as u32).unwrap_or(Timestamp::MAX)
+}
+
+/// One pose per aircraft in the local ENU frame (reuses the pose vector).
+fn fill_poses(poses: &mut PosesInFrame, fleet: &FleetState, stamp: Timestamp) {
+    poses.timestamp = Some(stamp);
+    poses.poses.resize(fleet.len(), Pose::default());
+    for (i, pose) in poses.poses.iter_mut().enumerate() {
+        let at = |column: &Vec<f32>| f64::from(column[i]);
+        let position = Vector3 { x: at(&fleet.east_m), y: at(&fleet.north_m), z: at(&fleet.altitude_m) };
+        let [x, y, z, w] = attitude_enu(at(&fleet.heading_rad), at(&fleet.flight_path_rad), at(&fleet.bank_rad), at(&fleet.alpha_rad));
+        pose.position = Some(position);
+        pose.orientation = Some(Quaternion { x, y, z, w });
+    }
+}
+
+/// The aircraft's position on the map (latitude/longitude about the scene origin, WGS-84
+/// height taken as h), heading clockwise from North (γ3) and ENU velocity.
+fn update_location_fix(fix: &mut LocationFix, state: &AircraftState, origin: &GeoOrigin, stamp: Timestamp) {
+    let (latitude, longitude) = origin.latitude_longitude_deg(state.east_m, state.north_m);
+    let [x, y, z] = velocity_enu_mps(state.airspeed_mps, state.flight_path_rad, state.heading_rad);
+    fix.timestamp = Some(stamp);
+    fix.latitude = latitude;
+    fix.longitude = longitude;
+    fix.altitude = state.altitude_m;
+    fix.heading = Some(state.heading_rad);
+    fix.velocity = Some(Vector3 { x, y, z });
+}
+
+/// The aircraft's body frame in the local ENU frame (translation (e, n, h)).
+fn update_frame_transform(transform: &mut FrameTransform, state: &AircraftState, stamp: Timestamp) {
+    let [x, y, z, w] = attitude_enu(state.heading_rad, state.flight_path_rad, state.bank_rad, state.alpha_rad);
+    transform.timestamp = Some(stamp);
+    transform.translation = Some(Vector3 { x: state.east_m, y: state.north_m, z: state.altitude_m });
+    transform.rotation = Some(Quaternion { x, y, z, w });
+}
+
+fn event_message(event: &FleetEvent) -> Event {
+    Event {
+        time_s: event.time_s,
+        id: event.aircraft.0,
+        kind: event.kind.name().to_string(),
+        stops_aircraft: stops_aircraft(event.kind),
+        east_m: event.state.east_m,
+        north_m: event.state.north_m,
+        altitude_m: event.state.altitude_m,
+        airspeed_mps: event.state.airspeed_mps,
+    }
+}
+
+/// True for the events that freeze the aircraft.
+pub fn stops_aircraft(kind: EventKind) -> bool {
+    matches!(kind, EventKind::GroundContact | EventKind::LimitExceeded | EventKind::Diverged)
+}
+
+fn event_level(kind: EventKind) -> Level {
+    match kind {
+        EventKind::Diverged => Level::Error,
+        EventKind::GroundContact | EventKind::LimitExceeded => Level::Warning,
+        _ => Level::Info,
+    }
+}
+
+fn describe_event(event: &FleetEvent) -> String {
+    format!(
+        "aircraft {} {} at t = {:.3} s (e {:.0} m, n {:.0} m, h {:.0} m, V {:.1} m/s)",
+        event.aircraft.0,
+        event.kind.name(),
+        event.time_s,
+        event.state.east_m,
+        event.state.north_m,
+        event.state.altitude_m,
+        event.state.airspeed_mps
+    )
+}

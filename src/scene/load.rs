@@ -1,0 +1,142 @@
+//! Reading a scene: TOML syntax, the serde format, the aircraft it references, then every
+//! value against its allowed range. Each failure is a [`SceneError`] on one line.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use super::error::{KeyPath, SceneError, line_column, locate, nearest};
+use super::format::SceneFile;
+use super::validate;
+use crate::model::AircraftDefinition;
+
+/// A parsed and validated scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub path: PathBuf,
+    pub text: String,
+    pub file: SceneFile,
+    /// Aircraft types with overrides applied, validated.
+    pub aircraft: BTreeMap<String, AircraftDefinition>,
+    /// `simulation.start_epoch` as nanoseconds since 1970-01-01T00:00:00Z.
+    pub start_epoch_ns: u64,
+}
+
+/// Reads, parses and validates a scene file.
+pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|error| SceneError { file: origin.clone(), position: None, message: format!("cannot read the scene: {error}") })?;
+    from_text(&text, path)
+}
+
+/// Parses and validates scene text as if read from `path` (aircraft files resolve from its
+/// folder).
+pub fn from_text(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    let origin = path.display().to_string();
+    let file = parse(text, &origin)?;
+    let context = Context { text, origin: &origin };
+    let start_epoch_ns = validate::scene(&file).map_err(|(at, message)| context.error(&at, message))?;
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let aircraft = load_aircraft(&file, folder, &context)?;
+    validate::fleet_references(&file, &aircraft).map_err(|(at, message)| context.error(&at, message))?;
+    Ok(Scene { path: path.to_path_buf(), text: text.to_string(), file, aircraft, start_epoch_ns })
+}
+
+/// Where errors point.
+pub(crate) struct Context<'a> {
+    pub text: &'a str,
+    pub origin: &'a str,
+}
+
+impl Context<'_> {
+    /// An error at a key path, positioned where that key is written.
+    pub fn error(&self, at: &KeyPath, message: String) -> SceneError {
+        let position = locate(self.text, at).map(|offset| line_column(self.text, offset));
+        SceneError { file: self.origin.to_string(), position, message }
+    }
+}
+
+/// TOML syntax and the serde format (unknown keys, types, missing keys).
+fn parse(text: &str, origin: &str) -> Result<SceneFile, SceneError> {
+    let position = |span: Option<std::ops::Range<usize>>| span.map(|s| line_column(text, s.start));
+    let deserializer = toml::de::Deserializer::parse(text).map_err(|error| SceneError {
+        file: origin.to_string(),
+        position: position(error.span()),
+        message: format!("TOML syntax error: {}", first_line(error.message())),
+    })?;
+    serde_path_to_error::deserialize(deserializer).map_err(|error| {
+        let path = KeyPath::parse(&error.path().to_string());
+        let inner = error.inner();
+        SceneError { file: origin.to_string(), position: position(inner.span()), message: format_message(&path, inner.message()) }
+    })
+}
+
+fn first_line(message: &str) -> &str {
+    message.lines().next().unwrap_or(message).trim()
+}
+
+/// serde's messages, phrased for scene authors: unknown keys get their full path and the
+/// nearest valid key.
+fn format_message(path: &KeyPath, message: &str) -> String {
+    let message = first_line(message);
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        let unknown = rest.split('`').next().unwrap_or_default();
+        let allowed: Vec<&str> = rest.split('`').skip(2).step_by(2).collect();
+        let full = path.key(unknown);
+        return match nearest(unknown, allowed.iter().copied()) {
+            Some(suggestion) => format!("unknown key `{full}`; did you mean `{suggestion}`?"),
+            None => format!("unknown key `{full}`; allowed keys: {}", allowed.join(", ")),
+        };
+    }
+    if path.0.is_empty() { message.to_string() } else { format!("{path}: {message}") }
+}
+
+/// Every `[aircraft.NAME]`: read (or take inline), apply overrides, deserialize, validate.
+fn load_aircraft(file: &SceneFile, folder: &Path, context: &Context) -> Result<BTreeMap<String, AircraftDefinition>, SceneError> {
+    let mut types = BTreeMap::new();
+    for (name, source) in &file.aircraft {
+        let at = KeyPath::root().key("aircraft").key(name);
+        let mut table = match (&source.file, &source.inline) {
+            (Some(relative), None) => read_aircraft_table(&folder.join(relative), &at.key("file"), context)?,
+            (None, Some(inline)) => inline.clone(),
+            _ => return Err(context.error(&at, format!("{at}: give exactly one of `file` or `inline`"))),
+        };
+        for (dotted, value) in &source.overrides {
+            set_dotted(&mut table, dotted, value.clone())
+                .map_err(|reason| context.error(&at.key("overrides").key(dotted), format!("{at}.overrides.\"{dotted}\": {reason}")))?;
+        }
+        let definition = definition_from_table(table, &at, context)?;
+        types.insert(name.clone(), definition);
+    }
+    Ok(types)
+}
+
+fn read_aircraft_table(path: &Path, at: &KeyPath, context: &Context) -> Result<toml::Table, SceneError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|error| context.error(at, format!("{at}: cannot read aircraft file {}: {error}", path.display())))?;
+    text.parse::<toml::Table>()
+        .map_err(|error| context.error(at, format!("{at}: aircraft file {}: {}", path.display(), first_line(error.message()))))
+}
+
+fn definition_from_table(table: toml::Table, at: &KeyPath, context: &Context) -> Result<AircraftDefinition, SceneError> {
+    let definition: AircraftDefinition = toml::Value::Table(table)
+        .try_into()
+        .map_err(|error: toml::de::Error| context.error(at, format!("{at}: {}", first_line(error.message()))))?;
+    definition.validate().map_err(|error| context.error(at, format!("{at}: {error}")))?;
+    Ok(definition)
+}
+
+/// Sets `table[a][b][c] = value` for the path "a.b.c", creating intermediate tables.
+pub fn set_dotted(table: &mut toml::Table, dotted: &str, value: toml::Value) -> Result<(), String> {
+    let mut keys = dotted.split('.').peekable();
+    let mut current = table;
+    while let Some(key) = keys.next() {
+        if keys.peek().is_none() {
+            current.insert(key.to_string(), value);
+            return Ok(());
+        }
+        let entry = current.entry(key.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        current = entry.as_table_mut().ok_or_else(|| format!("`{key}` is not a table"))?;
+    }
+    Err("empty path".to_string())
+}

@@ -1,0 +1,258 @@
+//! Every scene value against its allowed range. Errors carry the key path so the loader can
+//! point at the line.
+
+use std::collections::BTreeMap;
+
+use super::error::{KeyPath, nearest};
+use super::format::*;
+use crate::controls::{ControlChannel, Shape};
+use crate::model::AircraftDefinition;
+use crate::model::aircraft::Range;
+
+pub type Invalid = (KeyPath, String);
+
+/// Most aircraft one scene may spawn.
+pub const MAX_AIRCRAFT: usize = 10_000_000;
+
+fn check(at: &KeyPath, value: f64, range: Range) -> Result<(), Invalid> {
+    if range.contains(value) {
+        Ok(())
+    } else {
+        Err((at.clone(), format!("{at} = {value} is outside the allowed range {range}")))
+    }
+}
+
+fn invalid(at: &KeyPath, reason: impl std::fmt::Display) -> Invalid {
+    (at.clone(), format!("{at}: {reason}"))
+}
+
+/// Validates everything but the aircraft references; returns the start epoch in ns.
+pub fn scene(file: &SceneFile) -> Result<u64, Invalid> {
+    let epoch = simulation(&file.simulation)?;
+    let root = KeyPath::root();
+    if file.fleet.is_empty() {
+        return Err((root.key("fleet"), "the scene has no [[fleet]] groups: nothing to fly".to_string()));
+    }
+    let mut total = 0usize;
+    for (index, group) in file.fleet.iter().enumerate() {
+        let at = root.key("fleet").index(index);
+        fleet_group(group, &at, &file.simulation)?;
+        total = total.saturating_add(group.count);
+    }
+    if total > MAX_AIRCRAFT {
+        return Err((root.key("fleet"), format!("the scene spawns {total} aircraft; at most {MAX_AIRCRAFT} are allowed")));
+    }
+    output(&file.output, &root.key("output"), total, &file.simulation)?;
+    Ok(epoch)
+}
+
+fn simulation(simulation: &Simulation) -> Result<u64, Invalid> {
+    let at = KeyPath::root().key("simulation");
+    check(&at.key("dt_s"), simulation.dt_s, Range::above(0.0, 1.0, "s"))?;
+    check(&at.key("duration_s"), simulation.duration_s, Range::above(0.0, 1e7, "s"))?;
+    let steps = simulation.duration_s / simulation.dt_s;
+    if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
+        return Err(invalid(
+            &at.key("duration_s"),
+            format!(
+                "{} s is not a whole number of steps of dt_s = {} s ({steps:.4} steps)",
+                simulation.duration_s, simulation.dt_s
+            ),
+        ));
+    }
+    check(&at.key("threads"), simulation.threads as f64, Range::closed(1.0, 256.0, ""))?;
+    parse_epoch_ns(&simulation.start_epoch).map_err(|reason| invalid(&at.key("start_epoch"), reason))
+}
+
+fn fleet_group(group: &FleetGroup, at: &KeyPath, simulation: &Simulation) -> Result<(), Invalid> {
+    check(&at.key("count"), group.count as f64, Range::closed(1.0, MAX_AIRCRAFT as f64, ""))?;
+    spawn(&group.spawn, &at.key("spawn"))?;
+    initial(&group.initial, &at.key("initial"))?;
+    for (index, signal) in group.inputs.iter().enumerate() {
+        input(signal, &at.key("inputs").index(index))?;
+    }
+    if let Some(autopilot) = &group.autopilot {
+        autopilot_section(autopilot, &at.key("autopilot"), simulation)?;
+    }
+    Ok(())
+}
+
+fn spawn(spawn: &Spawn, at: &KeyPath) -> Result<(), Invalid> {
+    check(&at.key("spacing_m"), spawn.spacing_m, Range::closed(0.0, 1e5, "m"))?;
+    check(&at.key("line_heading_deg"), spawn.line_heading_deg, Range::closed(-360.0, 360.0, "deg"))?;
+    check(&at.key("box_east_m"), spawn.box_east_m, Range::closed(0.0, 1e6, "m"))?;
+    check(&at.key("box_north_m"), spawn.box_north_m, Range::closed(0.0, 1e6, "m"))?;
+    check(&at.key("box_height_m"), spawn.box_height_m, Range::closed(0.0, 5000.0, "m"))
+}
+
+fn initial(initial: &Initial, at: &KeyPath) -> Result<(), Invalid> {
+    let top = match initial.altitude_reference {
+        AltitudeReference::Geometric => 20_063.0,
+        AltitudeReference::Pressure => 20_000.0,
+    };
+    check(&at.key("altitude_m"), initial.altitude_m, Range::closed(0.0, top, "m"))?;
+    let speeds = [
+        ("mach", initial.mach, Range::above(0.0, 0.95, "")),
+        ("tas_mps", initial.tas_mps, Range::above(0.0, 330.0, "m/s")),
+        ("eas_mps", initial.eas_mps, Range::above(0.0, 330.0, "m/s")),
+        ("cas_mps", initial.cas_mps, Range::above(0.0, 330.0, "m/s")),
+    ];
+    let given: Vec<_> = speeds.iter().filter(|(_, value, _)| value.is_some()).collect();
+    if given.len() != 1 {
+        return Err(invalid(at, "give exactly one speed: mach, tas_mps, eas_mps or cas_mps"));
+    }
+    for (key, value, range) in given {
+        check(&at.key(key), value.unwrap_or_default(), *range)?;
+    }
+    check(&at.key("heading_deg"), initial.heading_deg, Range::closed(-360.0, 360.0, "deg"))?;
+    check(&at.key("flight_path_deg"), initial.flight_path_deg, Range::closed(-30.0, 30.0, "deg"))?;
+    check(&at.key("bank_deg"), initial.bank_deg, Range::closed(-80.0, 80.0, "deg"))?;
+    check(&at.key("east_m"), initial.east_m, Range::closed(-1e7, 1e7, "m"))?;
+    check(&at.key("north_m"), initial.north_m, Range::closed(-1e7, 1e7, "m"))?;
+    check(&at.key("flap_deg"), initial.flap_deg, Range::closed(0.0, 40.0, "deg"))?;
+    untrimmed(initial, at)
+}
+
+fn untrimmed(initial: &Initial, at: &KeyPath) -> Result<(), Invalid> {
+    let explicit = [("alpha_deg", initial.alpha_deg), ("tail_deg", initial.tail_deg), ("fuel_demand", initial.fuel_demand)];
+    if initial.trim {
+        if let Some((key, _)) = explicit.iter().chain([("engine_speed", initial.engine_speed)].iter()).find(|(_, v)| v.is_some()) {
+            return Err(invalid(&at.key(key), "is set by the trim; remove it or set trim = false"));
+        }
+        return Ok(());
+    }
+    if let Some((key, _)) = explicit.iter().find(|(_, v)| v.is_none()) {
+        return Err(invalid(&at.key(key), "is required when trim = false"));
+    }
+    check(&at.key("alpha_deg"), initial.alpha_deg.unwrap_or_default(), Range::closed(-15.0, 20.0, "deg"))?;
+    check(&at.key("tail_deg"), initial.tail_deg.unwrap_or_default(), Range::closed(-40.0, 40.0, "deg"))?;
+    check(&at.key("fuel_demand"), initial.fuel_demand.unwrap_or_default(), Range::closed(0.135, 1.0, ""))?;
+    if let Some(speed) = initial.engine_speed {
+        check(&at.key("engine_speed"), speed, Range::closed(0.325, 1.0, ""))?;
+    }
+    Ok(())
+}
+
+fn input(signal: &InputSignal, at: &KeyPath) -> Result<(), Invalid> {
+    let amplitude_range = match signal.control {
+        ControlChannel::Fuel => Range::closed(-1.0, 1.0, "(fuel-demand units)"),
+        _ => Range::closed(-40.0, 40.0, "deg"),
+    };
+    check(&at.key("amplitude"), signal.amplitude, amplitude_range)?;
+    check(&at.key("start_s"), signal.start_s, Range::closed(0.0, 1e7, "s"))?;
+    check(&at.key("duration_s"), signal.duration_s, Range::closed(0.0, 1e7, "s"))?;
+    let needs_duration = matches!(signal.shape, Shape::Ramp | Shape::Pulse | Shape::Doublet);
+    if needs_duration && signal.duration_s <= 0.0 {
+        return Err(invalid(&at.key("duration_s"), format!("a {:?} needs duration_s > 0", signal.shape).to_lowercase()));
+    }
+    if signal.shape == Shape::Sine {
+        check(&at.key("period_s"), signal.period_s, Range::above(0.0, 1e5, "s"))?;
+    }
+    Ok(())
+}
+
+fn autopilot_section(autopilot: &AutopilotSection, at: &KeyPath, simulation: &Simulation) -> Result<(), Invalid> {
+    check(&at.key("max_vertical_speed_mps"), autopilot.max_vertical_speed_mps, Range::above(0.0, 50.0, "m/s"))?;
+    check(&at.key("bank_limit_deg"), autopilot.bank_limit_deg, Range::above(0.0, 60.0, "deg"))?;
+    targets(&autopilot.targets, at)?;
+    let mut previous = 0.0;
+    for (index, change) in autopilot.schedule.iter().enumerate() {
+        let here = at.key("schedule").index(index);
+        check(&here.key("at_s"), change.at_s, Range::closed(previous, simulation.duration_s, "s"))?;
+        targets(&change.targets, &here)?;
+        previous = change.at_s;
+    }
+    Ok(())
+}
+
+fn targets(targets: &TargetsSection, at: &KeyPath) -> Result<(), Invalid> {
+    let optional = [
+        ("altitude_m", targets.altitude_m, Range::closed(0.0, 20_063.0, "m")),
+        ("vertical_speed_mps", targets.vertical_speed_mps, Range::closed(-50.0, 50.0, "m/s")),
+        ("cas_mps", targets.cas_mps, Range::above(0.0, 330.0, "m/s")),
+        ("tas_mps", targets.tas_mps, Range::above(0.0, 330.0, "m/s")),
+        ("mach", targets.mach, Range::above(0.0, 0.95, "")),
+        ("heading_deg", targets.heading_deg, Range::closed(-360.0, 360.0, "deg")),
+        ("bank_deg", targets.bank_deg, Range::closed(-60.0, 60.0, "deg")),
+    ];
+    for (key, value, range) in optional {
+        if let Some(value) = value {
+            check(&at.key(key), value, range)?;
+        }
+    }
+    let exclusive = [
+        ("altitude_m", targets.altitude_m.is_some(), "vertical_speed_mps", targets.vertical_speed_mps.is_some()),
+        ("heading_deg", targets.heading_deg.is_some(), "bank_deg", targets.bank_deg.is_some()),
+    ];
+    for (first, has_first, second, has_second) in exclusive {
+        if has_first && has_second {
+            return Err(invalid(&at.key(second), format!("cannot be held together with {first}")));
+        }
+    }
+    let speeds = [targets.cas_mps, targets.tas_mps, targets.mach].iter().filter(|s| s.is_some()).count();
+    if speeds > 1 {
+        return Err(invalid(at, "give at most one airspeed target: cas_mps, tas_mps or mach"));
+    }
+    Ok(())
+}
+
+fn output(output: &Output, at: &KeyPath, total: usize, simulation: &Simulation) -> Result<(), Invalid> {
+    let fastest = 1.0 / simulation.dt_s;
+    check(&at.key("fleet_rate_hz"), output.fleet_rate_hz, Range::above(0.0, fastest, "Hz (at most 1/dt_s)"))?;
+    check(&at.key("watch_rate_hz"), output.watch_rate_hz, Range::above(0.0, fastest, "Hz (at most 1/dt_s)"))?;
+    check(&at.key("origin_latitude_deg"), output.origin_latitude_deg, Range::closed(-85.0, 85.0, "deg"))?;
+    check(&at.key("origin_longitude_deg"), output.origin_longitude_deg, Range::closed(-180.0, 180.0, "deg"))?;
+    if let Some(watch) = &output.watch {
+        for (index, &id) in watch.iter().enumerate() {
+            if id as usize >= total {
+                return Err(invalid(&at.key("watch").index(index), format!("aircraft {id} does not exist (ids 0..{total})")));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Every group's `aircraft` names a loaded type (or the scene has exactly one).
+pub fn fleet_references(file: &SceneFile, types: &BTreeMap<String, AircraftDefinition>) -> Result<(), Invalid> {
+    for (index, group) in file.fleet.iter().enumerate() {
+        let at = KeyPath::root().key("fleet").index(index).key("aircraft");
+        match &group.aircraft {
+            Some(name) if types.contains_key(name) => {}
+            Some(name) => {
+                let hint = nearest(name, types.keys().map(String::as_str)).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
+                return Err(invalid(&at, format!("no aircraft type `{name}` in [aircraft]{hint}")));
+            }
+            None if types.len() == 1 => {}
+            None => return Err(invalid(&at, format!("required: the scene defines {} aircraft types", types.len()))),
+        }
+    }
+    Ok(())
+}
+
+/// RFC 3339 UTC (`YYYY-MM-DDTHH:MM:SS[.frac]Z`) to nanoseconds since the Unix epoch; from 2000.
+pub fn parse_epoch_ns(text: &str) -> Result<u64, String> {
+    let bad = || format!("'{text}' is not a UTC time like 2026-06-01T12:00:00Z (year 2000–2200)");
+    let body = text.strip_suffix('Z').ok_or_else(bad)?;
+    let (date, time) = body.split_once('T').ok_or_else(bad)?;
+    let numbers = |part: &str, sep: char| -> Option<Vec<u64>> { part.split(sep).map(|n| n.parse().ok()).collect() };
+    let date = numbers(date, '-').filter(|d| d.len() == 3).ok_or_else(bad)?;
+    let (whole, fraction) = time.split_once('.').unwrap_or((time, ""));
+    let clock = numbers(whole, ':').filter(|c| c.len() == 3).ok_or_else(bad)?;
+    let (year, month, day) = (date[0], date[1], date[2]);
+    if !(2000..=2200).contains(&year) || !(1..=12).contains(&month) || !(1..=31).contains(&day) || clock[0] > 23 || clock[1] > 59 || clock[2] > 60 {
+        return Err(bad());
+    }
+    let nanos: u64 = if fraction.is_empty() { 0 } else { format!("{fraction:0<9}")[..9].parse().map_err(|_| bad())? };
+    let days = days_from_civil(year as i64, month as i64, day as i64) as u64;
+    Ok(((days * 86_400 + clock[0] * 3600 + clock[1] * 60 + clock[2]) * 1_000_000_000) + nanos)
+}
+
+/// Days since 1970-01-01 of a proleptic Gregorian date (Howard Hinnant's algorithm).
+fn days_from_civil(year: i64, month: i64, day: i64) -> i64 {
+    let year = if month <= 2 { year - 1 } else { year };
+    let era = year.div_euclid(400);
+    let year_of_era = year - era * 400;
+    let day_of_year = (153 * (month + if month > 2 { -3 } else { 9 }) + 2) / 5 + day - 1;
+    let day_of_era = year_of_era * 365 + year_of_era / 4 - year_of_era / 100 + day_of_year;
+    era * 146_097 + day_of_era - 719_468
+}

@@ -1,0 +1,196 @@
+//! The general trim: Newton on the model's own derivative.
+//!
+//! Unknowns z = (α, δ_T, ω, q); residuals r = (V̇, γ̇2, q̇, α̇) of [`FlightModel::derivative`]
+//! with γ1 = φ (bank), the requested γ2, p = 0 and f = f(ω) of eq 1.26. Because eq 1.36 is
+//! the exact inverse of eq 1.26, ω = ω_demand(f) and ω̇ = 0 hold identically inside the
+//! engine's range, so iterating on ω is iterating on the fuel demand f without the kink of
+//! eq 1.26 at ω = 0.7444 (thrust is smooth in ω). The pitch rate q is solved, not assumed:
+//! in a level turn it converges to g sinφ tanφ/V (SPEC_NOTES §8-I4).
+//!
+//! The tail travel is widened during the solve (the model clamps δ_T, which would make the
+//! Jacobian singular at the stop) and the solution is then checked against the aircraft's
+//! real limit, so "the tail cannot balance" is reported with the deflection it would need.
+
+use super::newton::{self, NewtonResult, NewtonSettings, NewtonStop};
+use super::{
+    Condition, MAX_TRIM_ALPHA_RAD, MAX_TRIM_BANK_RAD, MAX_TRIM_FLIGHT_PATH_RAD, Manoeuvre, TRIM_RESIDUAL_TOLERANCE,
+    TrimError, TrimPoint, TrimRequest, check_aero_limits, check_thrust, flight_condition, least_thrust_speed,
+    trim_point,
+};
+use crate::model::propulsion;
+use crate::model::{Controls, FlightModel, State, environment};
+
+/// Number of unknowns (α, δ_T, ω, q).
+const UNKNOWNS: usize = 4;
+/// Box of the iteration: α and δ_T in rad, ω, q in rad/s. Reaching a bound means no
+/// equilibrium exists on that side.
+const ALPHA_BOUND_RAD: f64 = 0.6;
+const TAIL_BOUND_RAD: f64 = 0.7;
+const OMEGA_UPPER_BOUND: f64 = 1.8;
+const PITCH_RATE_BOUND_RADPS: f64 = 1.0;
+
+/// The fixed part of the problem: condition, angles, flap.
+#[derive(Clone, Copy, Debug)]
+struct Problem {
+    condition: Condition,
+    bank_rad: f64,
+    flight_path_rad: f64,
+    heading_rad: f64,
+    flap_rad: f64,
+}
+
+impl Problem {
+    fn state(&self, z: &[f64; UNKNOWNS]) -> State {
+        State {
+            airspeed_mps: self.condition.airspeed_mps,
+            bank_rad: self.bank_rad,
+            flight_path_rad: self.flight_path_rad,
+            heading_rad: self.heading_rad,
+            pitch_rate_radps: z[3],
+            alpha_rad: z[0],
+            altitude_m: self.condition.altitude_m,
+            engine_speed: z[2],
+            ..State::default()
+        }
+    }
+
+    fn controls(&self, z: &[f64; UNKNOWNS]) -> Controls {
+        Controls { fuel_demand: propulsion::fuel_flow_ratio(z[2]), tail_rad: z[1], aileron_rad: 0.0, flap_rad: self.flap_rad }
+    }
+
+    /// r(z) = (V̇, γ̇2, q̇, α̇).
+    fn residuals(&self, model: &FlightModel, z: &[f64; UNKNOWNS]) -> [f64; UNKNOWNS] {
+        let d = model.derivative(&self.state(z), &self.controls(z));
+        [d.airspeed_mps, d.flight_path_rad, d.pitch_rate_radps, d.alpha_rad]
+    }
+}
+
+fn check_angle(field: &'static str, value: f64, limit: f64) -> Result<(), TrimError> {
+    if !value.is_finite() || value.abs() > limit {
+        let reason = format!("must be finite and within ±{limit} rad");
+        return Err(TrimError::InvalidRequest { field, value, reason });
+    }
+    Ok(())
+}
+
+/// Bank angle of the request, rad: given, or from a coordinated turn rate via
+/// tan φ = V γ̇3/g (eq 1.7 with γ̇2 = 0).
+fn bank_rad(model: &FlightModel, request: &TrimRequest, condition: &Condition) -> Result<f64, TrimError> {
+    let bank = match request.manoeuvre {
+        Manoeuvre::Straight => 0.0,
+        Manoeuvre::Bank(bank) => bank,
+        Manoeuvre::TurnRate(rate) => {
+            if !rate.is_finite() {
+                let reason = "must be a finite number".into();
+                return Err(TrimError::InvalidRequest { field: "turn_rate_radps", value: rate, reason });
+            }
+            let gravity = environment::gravity_mps2(condition.altitude_m, model.environment.gravity);
+            (condition.airspeed_mps * rate / gravity).atan()
+        }
+    };
+    check_angle("bank_rad", bank, MAX_TRIM_BANK_RAD)?;
+    Ok(bank)
+}
+
+fn problem(model: &FlightModel, request: &TrimRequest) -> Result<Problem, TrimError> {
+    let condition = flight_condition(model, request.altitude_m, request.speed)?;
+    check_angle("flight_path_rad", request.flight_path_rad, MAX_TRIM_FLIGHT_PATH_RAD)?;
+    check_angle("heading_rad", request.heading_rad, 1e6)?;
+    check_angle("flap_rad", request.flap_rad, model.aero.flap.max_deflection_rad)?;
+    Ok(Problem {
+        condition,
+        bank_rad: bank_rad(model, request, &condition)?,
+        flight_path_rad: request.flight_path_rad,
+        heading_rad: request.heading_rad,
+        flap_rad: request.flap_rad,
+    })
+}
+
+/// ω at which the nett thrust is smallest at this condition. Below it eq 1.31 has its
+/// non-physical lower branch, so the iteration stays above.
+fn minimum_thrust_speed(model: &FlightModel, problem: &Problem) -> f64 {
+    let z = [0.0, 0.0, 0.8, 0.0];
+    least_thrust_speed(model, &problem.state(&z), &problem.controls(&z), 0.0, 1.0)
+}
+
+/// Starting point: α scaled from the model's lift at 0.05 rad, δ_T = 0, ω = 0.8 and the
+/// coordinated-turn pitch rate g sinφ tanφ/V (a guess only; q is solved).
+fn initial_guess(model: &FlightModel, problem: &Problem, omega_min: f64) -> [f64; UNKNOWNS] {
+    let probe_alpha = 0.05;
+    let z = [probe_alpha, 0.0, 0.8, 0.0];
+    let physics = model.physics(&problem.state(&z), &problem.controls(&z));
+    let gravity = physics.interface.gravity_mps2;
+    let (sin_bank, cos_bank) = problem.bank_rad.sin_cos();
+    let lift_needed = model.weight_n(problem.condition.altitude_m) * problem.flight_path_rad.cos() / cos_bank;
+    let alpha = (probe_alpha * lift_needed / physics.interface.lift_n).clamp(-0.5, 0.5);
+    let pitch_rate = gravity * sin_bank * sin_bank / cos_bank / problem.condition.airspeed_mps;
+    [alpha, 0.0, 0.8_f64.max(omega_min + 0.05), pitch_rate]
+}
+
+fn settings(omega_min: f64) -> NewtonSettings<UNKNOWNS> {
+    NewtonSettings {
+        difference_steps: [1e-7, 1e-7, 1e-7, 1e-8],
+        max_steps: [0.1, 0.1, 0.2, 0.05],
+        lower_bounds: [-ALPHA_BOUND_RAD, -TAIL_BOUND_RAD, omega_min, -PITCH_RATE_BOUND_RADPS],
+        upper_bounds: [ALPHA_BOUND_RAD, TAIL_BOUND_RAD, OMEGA_UPPER_BOUND, PITCH_RATE_BOUND_RADPS],
+        residual_tolerance: TRIM_RESIDUAL_TOLERANCE,
+        max_iterations: 60,
+    }
+}
+
+/// The thrust error at the last iterate with ω forced to `omega` (the thrust needed,
+/// N − m V̇ = D + W sin γ2, does not depend on ω).
+fn thrust_error(model: &FlightModel, problem: &Problem, z: &[f64; UNKNOWNS], omega: f64) -> Option<TrimError> {
+    let forced = [z[0], z[1], omega, z[3]];
+    check_thrust(model, &problem.state(&forced), &problem.controls(&forced)).err()
+}
+
+/// Names the reason an unconverged iteration stopped, from the bound it ran into.
+fn diagnose(model: &FlightModel, problem: &Problem, result: &NewtonResult<UNKNOWNS>, omega_min: f64) -> TrimError {
+    let [alpha, tail, omega, _] = result.unknowns;
+    let at = |value: f64, bound: f64| (value.abs() - bound).abs() < 1e-9;
+    if at(alpha, ALPHA_BOUND_RAD) {
+        return TrimError::AlphaTooLarge { alpha_rad: alpha, limit_rad: MAX_TRIM_ALPHA_RAD };
+    }
+    if at(tail, TAIL_BOUND_RAD) {
+        return TrimError::TailCannotBalance { tail_rad: tail, limit_rad: TAIL_BOUND_RAD };
+    }
+    let forced_speed = if omega >= OMEGA_UPPER_BOUND - 1e-9 {
+        Some(OMEGA_UPPER_BOUND)
+    } else if omega <= omega_min + 1e-9 && result.residuals[0] > 0.0 {
+        Some(0.0)
+    } else {
+        None
+    };
+    if let Some(error) = forced_speed.and_then(|speed| thrust_error(model, problem, &result.unknowns, speed)) {
+        return error;
+    }
+    TrimError::NotConverged {
+        iterations: result.iterations,
+        residual_norm: result.residual_norm,
+        detail: format!("{:?} at alpha {alpha:.4} rad, tail {tail:.4} rad, omega {omega:.4}", result.stop),
+    }
+}
+
+/// Trims the aircraft for `request` by Newton's method on the model's derivative.
+///
+/// Steady straight flight at any γ2 (`Manoeuvre::Straight`), or a steady coordinated turn
+/// at a bank angle or turn rate. Works for every model option and both engine models.
+/// Errors name the reason no equilibrium exists (see [`TrimError`]).
+pub fn trim(model: &FlightModel, request: &TrimRequest) -> Result<TrimPoint, TrimError> {
+    let problem = problem(model, request)?;
+    let mut wide = *model;
+    wide.aero.tail_max_deflection_rad = f64::INFINITY;
+    let omega_min = minimum_thrust_speed(&wide, &problem);
+    let start = initial_guess(&wide, &problem, omega_min);
+    let result = newton::solve(|z| problem.residuals(&wide, z), start, &settings(omega_min));
+    let converged = result.stop == NewtonStop::Converged
+        || (result.stop == NewtonStop::Stalled && result.residual_norm <= 100.0 * TRIM_RESIDUAL_TOLERANCE);
+    if !converged {
+        return Err(diagnose(&wide, &problem, &result, omega_min));
+    }
+    let z = result.unknowns;
+    check_aero_limits(model, z[0], z[1])?;
+    check_thrust(&wide, &problem.state(&z), &problem.controls(&z))?;
+    Ok(trim_point(model, problem.state(&z), problem.controls(&z), result.iterations))
+}

@@ -1,0 +1,246 @@
+//! `Fleet`: a `World` of aircraft entities with the fleet schedule, the engine's public face.
+
+use bevy_ecs::prelude::*;
+
+use super::components::*;
+use super::controls::{ControlPlans, PlanEntry, Piloting};
+use super::events::{EventCounts, EventLog, FleetEvent};
+use super::motion::PendingChanges;
+use super::schedule::build_schedule;
+use crate::integrator::Integrator;
+use crate::model::{Controls, FlightModel, State};
+use crate::step::Health;
+
+/// How a fleet steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FleetConfig {
+    /// Fixed step, s.
+    pub dt_s: f64,
+    pub integrator: Integrator,
+    /// Worker threads for the fleet (1: everything on the calling thread).
+    pub threads: usize,
+    /// Observe the outputs every this many steps (0: never).
+    pub observe_every: u64,
+    /// Fewest aircraft in a table for which stepping goes parallel.
+    pub parallel_threshold: usize,
+    /// Aircraft per parallel task.
+    pub chunk_size: usize,
+}
+
+impl Default for FleetConfig {
+    fn default() -> Self {
+        FleetConfig {
+            dt_s: 0.01,
+            integrator: Integrator::Rk4,
+            threads: 1,
+            observe_every: 0,
+            parallel_threshold: 2048,
+            chunk_size: 512,
+        }
+    }
+}
+
+/// Why a fleet could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum FleetError {
+    #[error("dt = {0} s must be finite and in (0, 1] s")]
+    BadStep(f64),
+    #[error("threads = {0} must be at least 1")]
+    BadThreads(usize),
+    #[error("cannot start {threads} worker threads: {reason}")]
+    Pool { threads: usize, reason: String },
+    #[error("the fleet schedule is not well ordered: {0}")]
+    Schedule(String),
+}
+
+/// A fleet of aircraft entities and the schedule that steps them.
+pub struct Fleet {
+    world: World,
+    schedule: Schedule,
+    next_id: u32,
+}
+
+/// One aircraft's observed outputs (the last observation tick), for reports and recorders.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    pub aircraft: AircraftId,
+    pub state: State,
+    pub controls: Controls,
+    pub health: Health,
+    pub environment: EnvironmentOut,
+    pub propulsion: PropulsionOut,
+    pub aero: AeroOut,
+}
+
+impl Fleet {
+    /// An empty fleet; fails on a bad config or an ambiguous schedule.
+    pub fn new(config: FleetConfig) -> Result<Self, FleetError> {
+        if !(config.dt_s > 0.0 && config.dt_s <= 1.0) {
+            return Err(FleetError::BadStep(config.dt_s));
+        }
+        if config.threads == 0 {
+            return Err(FleetError::BadThreads(config.threads));
+        }
+        let mut world = World::new();
+        world.insert_resource(SimClock {
+            step_index: 0,
+            dt_s: config.dt_s,
+            integrator: config.integrator,
+            observe_every: config.observe_every,
+        });
+        world.insert_resource(worker_pool(&config)?);
+        world.init_resource::<ModelTable>();
+        world.init_resource::<ControlPlans>();
+        world.init_resource::<EventLog>();
+        world.init_resource::<PendingChanges>();
+        let mut schedule = build_schedule();
+        schedule.initialize(&mut world).map_err(|error| FleetError::Schedule(error.to_string(schedule.graph(), &world)))?;
+        Ok(Fleet { world, schedule, next_id: 0 })
+    }
+
+    /// Adds an aircraft model; returns the reference aircraft spawn with.
+    pub fn add_model(&mut self, model: FlightModel) -> ModelRef {
+        let mut table = self.world.resource_mut::<ModelTable>();
+        table.0.push(model);
+        ModelRef((table.0.len() - 1) as u32)
+    }
+
+    /// Adds a control plan; aircraft spawned with it are flown by it.
+    pub fn add_plan(&mut self, entry: PlanEntry) -> u32 {
+        let mut plans = self.world.resource_mut::<ControlPlans>();
+        plans.0.push(entry);
+        (plans.0.len() - 1) as u32
+    }
+
+    /// Spawns aircraft (model, initial state, initial controls) that hold their controls;
+    /// ids follow spawn order.
+    pub fn spawn(&mut self, aircraft: impl IntoIterator<Item = (ModelRef, State, Controls)>) -> Vec<AircraftId> {
+        self.spawn_planned(aircraft.into_iter().map(|(model, state, controls)| (model, state, controls, None)))
+    }
+
+    /// Spawns aircraft, each optionally flown by a plan (from [`Fleet::add_plan`]).
+    /// Output components are attached only when the fleet observes its outputs: what nobody
+    /// reads costs no memory.
+    pub fn spawn_planned(&mut self, aircraft: impl IntoIterator<Item = (ModelRef, State, Controls, Option<u32>)>) -> Vec<AircraftId> {
+        let first = self.next_id;
+        let observed = self.world.resource::<SimClock>().observe_every != 0;
+        let mut rows: Vec<_> = aircraft.into_iter().collect();
+        let count = rows.len() as u32;
+        let (planned, held): (Vec<_>, Vec<_>) =
+            rows.drain(..).enumerate().map(|(offset, row)| (first + offset as u32, row)).partition(|(_, row)| row.3.is_some());
+        let hot = |(id, (model, state, controls, _)): (u32, (ModelRef, State, Controls, Option<u32>))| hot_bundle(id, model, state, controls);
+        let pilot = |plan: Option<u32>| Piloting { plan: plan.unwrap_or_default(), ..Piloting::default() };
+        match observed {
+            true => {
+                self.world.spawn_batch(held.into_iter().map(|row| (hot(row), output_bundle())));
+                self.world.spawn_batch(planned.into_iter().map(|row| (pilot(row.1.3), hot(row), output_bundle())));
+            }
+            false => {
+                self.world.spawn_batch(held.into_iter().map(hot));
+                self.world.spawn_batch(planned.into_iter().map(|row| (pilot(row.1.3), hot(row))));
+            }
+        }
+        self.next_id += count;
+        (first..first + count).map(AircraftId).collect()
+    }
+
+    /// Runs one tick of the schedule (t_k → t_k + dt).
+    pub fn step(&mut self) {
+        self.schedule.run(&mut self.world);
+    }
+
+    /// Runs `steps` ticks.
+    pub fn run(&mut self, steps: u64) {
+        for _ in 0..steps {
+            self.step();
+        }
+    }
+
+    /// Simulated time at the start of the next tick, s.
+    pub fn time_s(&self) -> f64 {
+        self.world.resource::<SimClock>().time_s()
+    }
+
+    /// Number of aircraft.
+    pub fn len(&self) -> usize {
+        self.next_id as usize
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.next_id == 0
+    }
+
+    /// Every aircraft's current state and health, in id order.
+    pub fn states(&mut self) -> Vec<(AircraftId, State, Health)> {
+        let mut query = self.world.query::<(&Aircraft, &FlightState, &Status)>();
+        let mut rows: Vec<_> =
+            query.iter(&self.world).map(|(aircraft, state, status)| (aircraft.id, state.0, status.health)).collect();
+        rows.sort_by_key(|row| row.0);
+        rows
+    }
+
+    /// Every aircraft's outputs at the last observation tick, in id order.
+    pub fn observations(&mut self) -> Vec<Observation> {
+        let mut query =
+            self.world.query::<(&Aircraft, &MotionOutputs, &ControlInputs, &Status, &EnvironmentOut, &PropulsionOut, &AeroOut)>();
+        let mut rows: Vec<Observation> = query
+            .iter(&self.world)
+            .map(|(aircraft, motion, controls, status, environment, propulsion, aero)| Observation {
+                aircraft: aircraft.id,
+                state: motion.0,
+                controls: controls.0,
+                health: status.health,
+                environment: *environment,
+                propulsion: *propulsion,
+                aero: *aero,
+            })
+            .collect();
+        rows.sort_by_key(|row| row.aircraft);
+        rows
+    }
+
+    /// The event log so far.
+    pub fn events(&self) -> &[FleetEvent] {
+        &self.world.resource::<EventLog>().events
+    }
+
+    /// Event counts with up to `first` aircraft ids per kind.
+    pub fn event_counts(&self, first: usize) -> EventCounts {
+        EventCounts::from_log(self.events(), first)
+    }
+
+    /// The world, for systems and tests that extend the fleet.
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// The schedule, to add systems to its sets (e.g. controls, recorders).
+    pub fn schedule_mut(&mut self) -> &mut Schedule {
+        &mut self.schedule
+    }
+}
+
+fn worker_pool(config: &FleetConfig) -> Result<WorkerPool, FleetError> {
+    let pool = if config.threads > 1 {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(config.threads)
+            .thread_name(|index| format!("skyfleet-worker-{index}"))
+            .build()
+            .map_err(|error| FleetError::Pool { threads: config.threads, reason: error.to_string() })?;
+        Some(pool)
+    } else {
+        None
+    };
+    Ok(WorkerPool { pool, parallel_threshold: config.parallel_threshold, chunk_size: config.chunk_size.max(1) })
+}
+
+/// The components every step reads and writes.
+fn hot_bundle(id: u32, model: ModelRef, state: State, controls: Controls) -> (Aircraft, FlightState, ControlInputs, Status) {
+    (Aircraft { id: AircraftId(id), model }, FlightState(state), ControlInputs(controls), Status::default())
+}
+
+/// The block output components, filled on the first observation tick.
+fn output_bundle() -> (MotionOutputs, EnvironmentOut, PropulsionOut, AeroOut) {
+    let propulsion = crate::model::propulsion::PropulsionOutputs { thrust_total_n: 0.0, fuel_flow_total_kgps: 0.0 };
+    (MotionOutputs::default(), EnvironmentOut::default(), PropulsionOut(propulsion), AeroOut::default())
+}

@@ -1,0 +1,263 @@
+//! Output set: the recorder's systems. They copy the logged instant into a recycled
+//! [`Frame`] and hand it to the writer thread over a bounded channel; they never do I/O, and
+//! after warm-up they allocate nothing.
+//!
+//! - [`sample_watch`] (Motion set, before the integrator, on watch ticks): the watch list's
+//!   full state at t_k with its Table 1.2 outputs, computed with the model's own blocks for
+//!   these few aircraft only (so the fleet need not observe at the watch rate).
+//! - [`record_output`] (Output set, before `advance_clock`, every tick): the fleet-wide
+//!   snapshot from the observed outputs on fleet ticks, the tick's new events, the flush flag;
+//!   sends the frame.
+
+use std::sync::Mutex;
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
+
+use bevy_ecs::prelude::*;
+
+use super::components::*;
+use super::events::EventLog;
+use super::fleet::Fleet;
+use super::motion::integrate_fleet;
+use super::schedule::{FlightSet, advance_clock};
+use crate::model::airspeed;
+use crate::model::motion::FlightPathTrig;
+use crate::model::{Controls, FlightModel, State};
+use crate::record::schema::{AircraftState, FleetState};
+use crate::record::writer::ToWriter;
+use crate::record::{Frame, RecordError, RecordingPlan, WatchSample};
+use crate::step::Health;
+
+/// The simulation side of a recording.
+#[derive(Resource)]
+pub struct Recorder {
+    plan: RecordingPlan,
+    /// `None` once the writer thread has stopped (finished or failed): nothing more is sent.
+    sender: Option<SyncSender<ToWriter>>,
+    /// Frames the writer has written and sent back (a `Mutex` only to make the resource
+    /// `Sync`; always reached through `get_mut`, never locked).
+    free: Mutex<Receiver<Box<Frame>>>,
+    /// The frame of the current tick, if one was started.
+    frame: Option<Box<Frame>>,
+    watch: Vec<Entity>,
+    /// Aircraft ids 0..fleet_size index the fleet snapshot's arrays.
+    fleet_size: usize,
+    /// Frames dropped because the writer had stopped.
+    pub dropped_frames: u64,
+}
+
+impl Recorder {
+    pub(crate) fn new(
+        plan: RecordingPlan,
+        sender: SyncSender<ToWriter>,
+        free: Receiver<Box<Frame>>,
+        watch: Vec<Entity>,
+        fleet_size: usize,
+    ) -> Self {
+        Recorder { plan, sender: Some(sender), free: Mutex::new(free), frame: None, watch, fleet_size, dropped_frames: 0 }
+    }
+
+    /// True while the writer thread accepts frames.
+    pub fn is_writing(&self) -> bool {
+        self.sender.is_some()
+    }
+
+    /// The current tick's frame: reused from the writer's returns, new only while warming up.
+    fn frame(&mut self, clock: &SimClock) -> &mut Frame {
+        let free = self.free.get_mut().ok();
+        let frame = self.frame.get_or_insert_with(|| match free.map(|free| free.try_recv()) {
+            Some(Ok(frame)) => frame,
+            Some(Err(TryRecvError::Empty | TryRecvError::Disconnected)) | None => Box::default(),
+        });
+        if frame.step_index != clock.step_index || !frame.is_worth_sending() {
+            frame.reset(clock.step_index, clock.time_s());
+        }
+        frame
+    }
+
+    /// Hands the current frame to the writer (blocking while its queue is full).
+    fn send(&mut self) {
+        let Some(frame) = self.frame.take() else { return };
+        let Some(sender) = &self.sender else {
+            self.dropped_frames += 1;
+            return;
+        };
+        if sender.send(ToWriter::Frame(frame)).is_err() {
+            self.sender = None;
+            self.dropped_frames += 1;
+        }
+    }
+}
+
+/// Watch ticks only: samples each watched aircraft at t_k (before the step).
+pub fn sample_watch(
+    clock: Res<SimClock>,
+    models: Res<ModelTable>,
+    mut recorder: ResMut<Recorder>,
+    query: Query<(&Aircraft, &FlightState, &ControlInputs, &Status)>,
+) {
+    if !recorder.plan.is_watch_tick(clock.step_index) || recorder.sender.is_none() {
+        return;
+    }
+    let recorder = &mut *recorder;
+    let watch = std::mem::take(&mut recorder.watch);
+    let frame = recorder.frame(&clock);
+    for (slot, &entity) in watch.iter().enumerate() {
+        let Ok((aircraft, state, controls, status)) = query.get(entity) else { continue };
+        let Some(model) = models.0.get(aircraft.model.0 as usize) else { continue };
+        let sample = watch_state(model, &clock, aircraft.id.0, &state.0, &controls.0, &status.health);
+        frame.watch.push(WatchSample { slot: slot as u32, state: sample });
+    }
+    recorder.watch = watch;
+}
+
+/// Every tick: adds the fleet snapshot (fleet ticks), the new events and the flush flag to
+/// the tick's frame and sends it if it holds anything.
+pub fn record_output(
+    clock: Res<SimClock>,
+    log: Res<EventLog>,
+    mut recorder: ResMut<Recorder>,
+    query: Query<(&Aircraft, &MotionOutputs, &Status, &EnvironmentOut, &PropulsionOut)>,
+) {
+    let step = clock.step_index;
+    let fleet_tick = recorder.plan.is_fleet_tick(step);
+    let flush = recorder.plan.is_flush_tick(step);
+    let new_events = log.events.get(log.new_from..).unwrap_or_default();
+    let pending_watch = recorder.frame.is_some();
+    if recorder.sender.is_none() || !(fleet_tick || flush || pending_watch || !new_events.is_empty()) {
+        recorder.frame = None;
+        return;
+    }
+    let fleet_size = recorder.fleet_size;
+    let frame = recorder.frame(&clock);
+    if fleet_tick {
+        fill_fleet_state(&mut frame.fleet, fleet_size, &clock, query.iter());
+        frame.has_fleet = true;
+    }
+    frame.events.extend_from_slice(new_events);
+    frame.flush = flush;
+    recorder.send();
+}
+
+type FleetRow<'a> = (&'a Aircraft, &'a MotionOutputs, &'a Status, &'a EnvironmentOut, &'a PropulsionOut);
+
+/// The fleet snapshot in id order (entry i is aircraft i), into the frame's reused arrays.
+fn fill_fleet_state<'a>(fleet: &mut FleetState, fleet_size: usize, clock: &SimClock, rows: impl Iterator<Item = FleetRow<'a>>) {
+    fleet.time_s = clock.time_s();
+    fleet.step_index = clock.step_index;
+    resize_columns(fleet, fleet_size);
+    for (aircraft, motion, status, environment, propulsion) in rows {
+        let i = aircraft.id.0 as usize;
+        if i >= fleet.id.len() {
+            resize_columns(fleet, i + 1);
+        }
+        let x = &motion.0;
+        fleet.east_m[i] = x.east_m as f32;
+        fleet.north_m[i] = x.north_m as f32;
+        fleet.altitude_m[i] = x.altitude_m as f32;
+        fleet.airspeed_mps[i] = x.airspeed_mps as f32;
+        fleet.mach[i] = environment.mach as f32;
+        fleet.calibrated_airspeed_mps[i] = environment.calibrated_airspeed_mps as f32;
+        fleet.bank_rad[i] = x.bank_rad as f32;
+        fleet.flight_path_rad[i] = x.flight_path_rad as f32;
+        fleet.heading_rad[i] = x.heading_rad as f32;
+        fleet.alpha_rad[i] = x.alpha_rad as f32;
+        fleet.roll_rate_radps[i] = x.roll_rate_radps as f32;
+        fleet.pitch_rate_radps[i] = x.pitch_rate_radps as f32;
+        fleet.engine_speed[i] = x.engine_speed as f32;
+        fleet.thrust_n[i] = propulsion.0.thrust_total_n as f32;
+        fleet.fuel_flow_kgps[i] = propulsion.0.fuel_flow_total_kgps as f32;
+        fleet.status[i] = status.health.status as u32;
+    }
+}
+
+/// Sets every array to `len` entries (ids 0..len, zeros elsewhere), keeping capacity.
+fn resize_columns(fleet: &mut FleetState, len: usize) {
+    let old = fleet.id.len() as u32;
+    fleet.id.extend(old..len as u32);
+    for column in [
+        &mut fleet.east_m,
+        &mut fleet.north_m,
+        &mut fleet.altitude_m,
+        &mut fleet.airspeed_mps,
+        &mut fleet.mach,
+        &mut fleet.calibrated_airspeed_mps,
+        &mut fleet.bank_rad,
+        &mut fleet.flight_path_rad,
+        &mut fleet.heading_rad,
+        &mut fleet.alpha_rad,
+        &mut fleet.roll_rate_radps,
+        &mut fleet.pitch_rate_radps,
+        &mut fleet.engine_speed,
+        &mut fleet.thrust_n,
+        &mut fleet.fuel_flow_kgps,
+    ] {
+        column.resize(len, 0.0);
+    }
+    fleet.status.resize(len, 0);
+}
+
+/// One aircraft's full record at t_k: x, u, and the Flight Environment (eqs 1.10–1.17 with
+/// the air data of 1.75–1.79), Propulsion (1.18–1.37) and Aerodynamics (1.38–1.74) block
+/// outputs, computed by the model's blocks exactly as the fleet's observation systems do.
+pub fn watch_state(model: &FlightModel, clock: &SimClock, id: u32, x: &State, u: &Controls, health: &Health) -> AircraftState {
+    let environment = model.environment_block(x);
+    let atmosphere = &environment.outputs.atmosphere;
+    let speeds = airspeed::airspeeds(x.airspeed_mps, atmosphere);
+    let propulsion = model.propulsion_block(x, &environment);
+    let (aero, alpha_dot_radps) = model.aerodynamics_block(x, &model.prepare(u), &environment, &FlightPathTrig::new(x));
+    AircraftState {
+        time_s: clock.time_s(),
+        step_index: clock.step_index,
+        id,
+        status: health.status as u32,
+        warnings: u32::from(health.warnings),
+        airspeed_mps: x.airspeed_mps,
+        bank_rad: x.bank_rad,
+        flight_path_rad: x.flight_path_rad,
+        heading_rad: x.heading_rad,
+        roll_rate_radps: x.roll_rate_radps,
+        pitch_rate_radps: x.pitch_rate_radps,
+        alpha_rad: x.alpha_rad,
+        east_m: x.east_m,
+        north_m: x.north_m,
+        altitude_m: x.altitude_m,
+        engine_speed: x.engine_speed,
+        fuel_demand: u.fuel_demand,
+        tail_rad: u.tail_rad,
+        aileron_rad: u.aileron_rad,
+        flap_rad: u.flap_rad,
+        geopotential_altitude_m: atmosphere.geopotential_altitude_m,
+        temperature_k: atmosphere.temperature_k,
+        pressure_pa: atmosphere.pressure_pa,
+        density_kgpm3: atmosphere.density_kgpm3,
+        speed_of_sound_mps: atmosphere.speed_of_sound_mps,
+        gravity_mps2: environment.outputs.gravity_mps2,
+        pressure_ratio: atmosphere.delta_rel,
+        temperature_ratio: atmosphere.theta_rel,
+        density_ratio: atmosphere.sigma_rel,
+        mach: speeds.mach,
+        dynamic_pressure_pa: speeds.dynamic_pressure_pa,
+        equivalent_airspeed_mps: speeds.equivalent_airspeed_mps,
+        calibrated_airspeed_mps: speeds.calibrated_airspeed_mps,
+        thrust_n: propulsion.thrust_total_n,
+        fuel_flow_kgps: propulsion.fuel_flow_total_kgps,
+        lift_n: aero.lift_n,
+        drag_n: aero.drag_n,
+        pitching_moment_nm: aero.pitching_moment_nm,
+        rolling_moment_nm: aero.rolling_moment_nm,
+        lift_coefficient: aero.lift_coefficient,
+        alpha_dot_radps,
+    }
+}
+
+/// Adds the recorder systems to the fleet's schedule and checks the schedule still builds
+/// (ordered, no ambiguity); the [`Recorder`] resource must be in the world.
+pub fn add_recorder_systems(fleet: &mut Fleet) -> Result<(), RecordError> {
+    let mut schedule = std::mem::take(fleet.schedule_mut());
+    schedule.add_systems(sample_watch.in_set(FlightSet::Motion).before(integrate_fleet));
+    schedule.add_systems(record_output.in_set(FlightSet::Output).before(advance_clock));
+    let world = fleet.world_mut();
+    let built = schedule.initialize(world).map_err(|e| e.to_string(schedule.graph(), world));
+    *fleet.schedule_mut() = schedule;
+    built.map(|_| ()).map_err(|message| RecordError::Config(format!("the fleet schedule with the recorder: {message}")))
+}
