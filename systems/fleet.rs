@@ -179,6 +179,19 @@ impl Fleet {
         rows
     }
 
+    /// The current state and health of the given aircraft, in the order given (unknown ids
+    /// are skipped).
+    pub fn states_of(&mut self, ids: &[u32]) -> Vec<(AircraftId, State, Health)> {
+        let mut query = self.world.query::<(&Aircraft, &FlightState, &Status)>();
+        let mut found: Vec<_> = query
+            .iter(&self.world)
+            .filter(|(aircraft, _, _)| ids.contains(&aircraft.id.0))
+            .map(|(aircraft, state, status)| (aircraft.id, state.0, status.health))
+            .collect();
+        found.sort_by_key(|row| ids.iter().position(|id| *id == row.0.0));
+        found
+    }
+
     /// Every aircraft's outputs at the last observation tick, in id order.
     pub fn observations(&mut self) -> Vec<Observation> {
         let mut query =

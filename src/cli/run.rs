@@ -32,6 +32,9 @@ pub struct RunArgs {
     /// Write a JSON report (summary, events, every aircraft's final state) to this file.
     #[arg(long)]
     report: Option<PathBuf>,
+    /// Write the time history of the watch list (every step at the watch rate) as CSV.
+    #[arg(long)]
+    trace: Option<PathBuf>,
     /// No progress output.
     #[arg(long)]
     quiet: bool,
@@ -73,7 +76,11 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         None => None,
     };
     let interrupt = InterruptFlag::install().map_err(|e| CliError::input(format!("cannot install the signal handler: {e}")))?;
-    let flown = fly(&mut fleet, scene.steps(), &interrupt, args.quiet);
+    let mut trace = args.trace.as_ref().map(|_| Trace::new(&scene));
+    let flown = fly(&mut fleet, scene.steps(), &interrupt, args.quiet, trace.as_mut());
+    if let (Some(trace), Some(path)) = (&trace, &args.trace) {
+        trace.write(path)?;
+    }
     let recorded = finish_recording(recorder)?;
     let summary = Summary::new(&scene, &mut fleet, &flown, recorded);
     summary.print();
@@ -173,14 +180,20 @@ struct Flown {
 }
 
 /// Steps the fleet, with a progress bar on a terminal and plain lines otherwise.
-fn fly(fleet: &mut Fleet, steps: u64, interrupt: &InterruptFlag, quiet: bool) -> Flown {
+fn fly(fleet: &mut Fleet, steps: u64, interrupt: &InterruptFlag, quiet: bool, mut trace: Option<&mut Trace>) -> Flown {
     let progress = Progress::new(steps, quiet);
     let start = Instant::now();
     let mut done = 0;
     while done < steps && !interrupt.is_set() {
+        if let Some(trace) = trace.as_deref_mut() {
+            trace.sample(fleet, done);
+        }
         fleet.step();
         done += 1;
         progress.update(done, fleet.time_s());
+    }
+    if let Some(trace) = trace {
+        trace.sample(fleet, done);
     }
     progress.finish();
     Flown { steps: done, simulated_s: fleet.time_s(), wall_s: start.elapsed().as_secs_f64(), interrupted: done < steps }
@@ -326,4 +339,37 @@ fn state_json(state: &crate::model::State) -> serde_json::Value {
     let names = crate::model::state::STATE_NAMES;
     let values = state.to_array();
     names.iter().zip(values).map(|(name, value)| (name.to_string(), serde_json::json!(value))).collect::<serde_json::Map<_, _>>().into()
+}
+
+/// The watch list's time history, kept in memory while flying and written at the end.
+struct Trace {
+    watch: Vec<u32>,
+    every_steps: u64,
+    rows: Vec<String>,
+}
+
+impl Trace {
+    fn new(scene: &Scene) -> Self {
+        let output = &scene.file.output;
+        let watch = output.watch.clone().unwrap_or_else(|| record::default_watch_list(scene.aircraft_count()));
+        let every_steps = ((1.0 / (output.watch_rate_hz * scene.file.simulation.dt_s)).round() as u64).max(1);
+        Trace { watch, every_steps, rows: Vec::new() }
+    }
+
+    fn sample(&mut self, fleet: &mut Fleet, step: u64) {
+        if step % self.every_steps != 0 {
+            return;
+        }
+        let time_s = fleet.time_s();
+        for (id, state, health) in fleet.states_of(&self.watch) {
+            let values: Vec<String> = state.to_array().iter().map(|v| v.to_string()).collect();
+            self.rows.push(format!("{time_s},{},{},{:?}", id.0, values.join(","), health.status).to_lowercase());
+        }
+    }
+
+    fn write(&self, path: &Path) -> Result<(), CliError> {
+        let header = format!("t_s,id,{},status", crate::model::state::STATE_NAMES.join(","));
+        let text = std::iter::once(header).chain(self.rows.iter().cloned()).collect::<Vec<_>>().join("\n") + "\n";
+        std::fs::write(path, text).map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))
+    }
 }

@@ -110,12 +110,18 @@ pub struct Autopilot {
     pub gains: AutopilotGains,
 }
 
-/// Per-aircraft controller memory (integrators).
+/// Per-aircraft controller memory (integrators and the slewed vertical-speed command).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AutopilotMemory {
     pub flight_path_integral_rad_s: f64,
     pub speed_integral_m: f64,
+    /// ḣ_c after the acceleration limit, m/s.
+    pub vertical_speed_command_mps: f64,
 }
+
+/// Largest change of the commanded vertical speed, m/s² (about 0.05 g): the climb starts
+/// and ends smoothly instead of stepping the flight-path command.
+const MAX_VERTICAL_ACCELERATION_MPS2: f64 = 0.5;
 
 /// Largest |γ_c| commanded, rad.
 const MAX_PATH_COMMAND_RAD: f64 = 0.35;
@@ -141,7 +147,7 @@ impl Autopilot {
     ) -> Controls {
         let targets = self.targets_at(time_s);
         let mut u = *open_loop;
-        if let Some(path_command) = self.path_command(&targets, state) {
+        if let Some(path_command) = self.path_command(&targets, state, dt_s, memory) {
             u.tail_rad = self.tail_command(path_command, dt_s, state, open_loop.tail_rad, scaling, memory);
         }
         if let Some(speed) = targets.airspeed {
@@ -153,14 +159,18 @@ impl Autopilot {
         u
     }
 
-    /// γ_c from the altitude or vertical-speed target, rad.
-    fn path_command(&self, targets: &AutopilotTargets, state: &State) -> Option<f64> {
+    /// γ_c from the altitude or vertical-speed target, rad, with ḣ_c slewed at 0.5 m/s².
+    fn path_command(&self, targets: &AutopilotTargets, state: &State, dt_s: f64, memory: &mut AutopilotMemory) -> Option<f64> {
         let limit = self.max_vertical_speed_mps;
-        let vertical_speed = match (targets.altitude_m, targets.vertical_speed_mps) {
+        let wanted = match (targets.altitude_m, targets.vertical_speed_mps) {
             (Some(altitude), _) => (self.gains.altitude * (altitude - state.altitude_m)).clamp(-limit, limit),
             (None, Some(vertical_speed)) => vertical_speed,
             (None, None) => return None,
         };
+        let slew = MAX_VERTICAL_ACCELERATION_MPS2 * dt_s;
+        let previous = memory.vertical_speed_command_mps;
+        let vertical_speed = previous + (wanted - previous).clamp(-slew, slew);
+        memory.vertical_speed_command_mps = vertical_speed;
         let sine = (vertical_speed / state.airspeed_mps).clamp(-MAX_PATH_COMMAND_RAD.sin(), MAX_PATH_COMMAND_RAD.sin());
         Some(sine.asin())
     }

@@ -106,9 +106,13 @@ pub fn initial_condition(model: &FlightModel, initial: &Initial) -> Result<(Stat
         }
         request.flap_rad = flap_rad;
         request.heading_rad = heading_rad;
-        let point = trim::trim(model, &request).map_err(|error| format!("cannot trim: {error}"))?;
-        let state = State { east_m: initial.east_m, north_m: initial.north_m, ..point.state };
-        return Ok((state, point.controls));
+        let (state, controls) = if initial.idle_glide {
+            idle_glide(model, request)?
+        } else {
+            let point = trim::trim(model, &request).map_err(|error| format!("cannot trim: {error}"))?;
+            (point.state, point.controls)
+        };
+        return Ok((State { east_m: initial.east_m, north_m: initial.north_m, ..state }, controls));
     }
     let atmosphere = environment::evaluate(altitude_m, &model.environment).atmosphere;
     let fuel_demand = initial.fuel_demand.unwrap_or(propulsion::IDLE_FUEL_DEMAND);
@@ -126,6 +130,35 @@ pub fn initial_condition(model: &FlightModel, initial: &Initial) -> Result<(Stat
     };
     let controls = Controls { fuel_demand, tail_rad: initial.tail_deg.unwrap_or_default().to_radians(), aileron_rad: 0.0, flap_rad };
     Ok((state, controls))
+}
+
+/// The steady glide at flight idle (f = 0.135, ω = 0.325): Newton on α, δ_T and γ2 with
+/// V̇ = γ̇2 = q̇ = 0 at the requested height and speed. (The general trim solves f on the
+/// upper engine branch, where thrust rises with ω; at low Mach the idle point lies below
+/// the minimum-thrust speed, so the glide is solved here with the engine pinned at idle.)
+pub fn idle_glide(model: &FlightModel, request: TrimRequest) -> Result<(State, Controls), String> {
+    let level = trim::trim(model, &request).map_err(|error| format!("cannot trim the level start: {error}"))?;
+    let controls = Controls { fuel_demand: propulsion::IDLE_FUEL_DEMAND, ..level.controls };
+    let state = |z: &[f64; 3]| State { alpha_rad: z[0], flight_path_rad: z[2], engine_speed: propulsion::IDLE_SPEED, ..level.state };
+    let with_tail = |z: &[f64; 3]| Controls { tail_rad: z[1], ..controls };
+    let residual = |z: &[f64; 3]| {
+        let rate = model.derivative(&state(z), &with_tail(z));
+        [rate.airspeed_mps, 100.0 * rate.flight_path_rad, 100.0 * rate.pitch_rate_radps]
+    };
+    let settings = trim::newton::NewtonSettings {
+        difference_steps: [1e-7; 3],
+        max_steps: [0.05; 3],
+        lower_bounds: [-0.3, -model.aero.tail_max_deflection_rad, -0.5],
+        upper_bounds: [0.3, model.aero.tail_max_deflection_rad, 0.0],
+        residual_tolerance: 1e-11,
+        max_iterations: 60,
+    };
+    let start = [level.state.alpha_rad, level.controls.tail_rad, -0.05];
+    let result = trim::newton::solve(residual, start, &settings);
+    if result.stop != trim::newton::NewtonStop::Converged {
+        return Err(format!("no idle glide found ({:?}, residual {:e})", result.stop, result.residual_norm));
+    }
+    Ok((state(&result.unknowns), with_tail(&result.unknowns)))
 }
 
 /// Each aircraft's initial state: the nominal state moved by the spawn pattern.

@@ -106,7 +106,7 @@ pub fn locate(text: &str, path: &KeyPath) -> Option<usize> {
     let mut segments = path.0.iter().peekable();
     while let Some(segment) = segments.next() {
         let Segment::Key(key) = segment else { return found };
-        let (name, value) = table.get_key_value(key.as_str())?;
+        let Some((name, value)) = table.get_key_value(key.as_str()) else { return found };
         found = Some(if segments.peek().is_none() { value.span().start } else { name.span().start });
         let mut current = value.get_ref();
         while let Some(Segment::Index(index)) = segments.peek() {

@@ -164,6 +164,9 @@ pub struct Initial {
     /// Start in equilibrium (solves α, δ_T, f; and q in a banked turn).
     #[serde(default = "yes")]
     pub trim: bool,
+    /// With trim: the steady glide at flight-idle fuel demand (solves γ2 instead of f).
+    #[serde(default)]
+    pub idle_glide: bool,
     /// With trim = false: the angle of attack, tail, fuel demand and engine speed.
     #[serde(default)]
     pub alpha_deg: Option<f64>,

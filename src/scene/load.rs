@@ -82,7 +82,9 @@ fn format_message(path: &KeyPath, message: &str) -> String {
     if let Some(rest) = message.strip_prefix("unknown field `") {
         let unknown = rest.split('`').next().unwrap_or_default();
         let allowed: Vec<&str> = rest.split('`').skip(2).step_by(2).collect();
-        let full = path.key(unknown);
+        // serde_path_to_error's path already ends at the unknown key.
+        let ends_with_unknown = matches!(path.0.last(), Some(super::error::Segment::Key(last)) if last == unknown);
+        let full = if ends_with_unknown { path.clone() } else { path.key(unknown) };
         return match nearest(unknown, allowed.iter().copied()) {
             Some(suggestion) => format!("unknown key `{full}`; did you mean `{suggestion}`?"),
             None => format!("unknown key `{full}`; allowed keys: {}", allowed.join(", ")),

@@ -115,6 +115,9 @@ fn initial(initial: &Initial, at: &KeyPath) -> Result<(), Invalid> {
 
 fn untrimmed(initial: &Initial, at: &KeyPath) -> Result<(), Invalid> {
     let explicit = [("alpha_deg", initial.alpha_deg), ("tail_deg", initial.tail_deg), ("fuel_demand", initial.fuel_demand)];
+    if initial.idle_glide && (!initial.trim || initial.flight_path_deg != 0.0) {
+        return Err(invalid(&at.key("idle_glide"), "needs trim = true and no flight_path_deg (the glide solves γ2)"));
+    }
     if initial.trim {
         if let Some((key, _)) = explicit.iter().chain([("engine_speed", initial.engine_speed)].iter()).find(|(_, v)| v.is_some()) {
             return Err(invalid(&at.key(key), "is set by the trim; remove it or set trim = false"));
