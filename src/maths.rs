@@ -1,13 +1,31 @@
-//! The seam for the transcendental functions where the step's time goes.
+//! The seam for the transcendental functions where the step's time goes: per derivative
+//! evaluation three sin/cos pairs (flight-path angles), one exp and one ln (the tropospheric
+//! power law), and the square roots of the lift slopes and the speed of sound.
 //!
-//! Every sine/cosine of the flight model goes through [`sin_cos`]. It is a portable pure-Rust
-//! implementation (fdlibm's kernels with a Cody–Waite reduction), so it is branch-light,
-//! computes both values from one reduction, inlines into the kernel, and gives bit-identical
-//! results on every thread and every x86-64 CPU (no FMA, no CPU-specific code path). A
-//! vectorised implementation can replace it here, behind the same signature.
-//!
-//! Accuracy: within 1 ulp of the correctly rounded value for |x| < 2^19·π/2 (tested against
-//! `f64::sin`/`f64::cos`); larger arguments fall back to the standard library.
+//! The model calls only these. Today they forward to the platform libm, which measured
+//! fastest on the 2-core machine (glibc's FMA-dispatched `sincos`, `exp`, `log`). The module
+//! also holds [`portable_sin_cos`], a pure-Rust implementation (fdlibm's kernels with a
+//! Cody–Waite reduction: branch-light, one reduction for both values, bit-identical on every
+//! CPU), the starting point for a vectorised version selected by runtime CPU-feature
+//! detection. Results are identical on every thread either way (no thread-dependent path).
+
+/// (sin x, cos x).
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    x.sin_cos()
+}
+
+/// eˣ.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    x.exp()
+}
+
+/// ln x.
+#[inline(always)]
+pub fn ln(x: f64) -> f64 {
+    x.ln()
+}
 
 /// Largest |x| reduced here; beyond, the two-constant reduction loses accuracy.
 const REDUCTION_LIMIT: f64 = 823_549.6;
@@ -51,9 +69,10 @@ fn kernel_cos(r: f64) -> f64 {
     w + (((1.0 - w) - half_z) + z * poly)
 }
 
-/// (sin x, cos x) from one range reduction.
+/// (sin x, cos x) from one range reduction, within 1 ulp of the correctly rounded values
+/// for |x| < 2^19·π/2 (larger arguments fall back to the standard library).
 #[inline(always)]
-pub fn sin_cos(x: f64) -> (f64, f64) {
+pub fn portable_sin_cos(x: f64) -> (f64, f64) {
     if !(x.abs() < REDUCTION_LIMIT) {
         return x.sin_cos();
     }
@@ -70,7 +89,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 
 #[cfg(test)]
 mod tests {
-    use super::sin_cos;
+    use super::portable_sin_cos as sin_cos;
 
     fn ulps(a: f64, b: f64) -> u64 {
         if a == b {

@@ -5,6 +5,8 @@
 //! The state integrates *geometric* altitude h (eq 1.9); every atmosphere call converts it
 //! to *geopotential* H first (eq 1.12, SPEC_NOTES §0 #11).
 
+use crate::maths;
+
 /// Table 1.1: ISA nominal Earth radius for the geopotential conversion, m.
 /// (This is the ISA's 6 356 766 m, not the mean radius the text mentions.)
 pub const EARTH_RADIUS_M: f64 = 6_356_766.0;
@@ -26,6 +28,11 @@ pub const T1_K: f64 = 216.65;
 pub const LAPSE_K_PER_M: f64 = -0.0065;
 /// Tropopause geopotential altitude, m: (T1 − T0)/L01 = 11 000 exactly.
 pub const TROPOPAUSE_M: f64 = 11_000.0;
+/// L01/T0, per metre: θ = 1 + (L01/T0) H in the troposphere (a multiply, not a divide).
+const LAPSE_OVER_T0_PER_M: f64 = LAPSE_K_PER_M / T0_K;
+/// 1/T0 and 1/P0, so θ and δ are multiplies in the hot path.
+const INVERSE_T0: f64 = 1.0 / T0_K;
+const INVERSE_P0: f64 = 1.0 / P0_PA;
 /// Upper limit of the model (eq 1.10 is defined to H = 20 km), geopotential m.
 pub const MAX_GEOPOTENTIAL_M: f64 = 20_000.0;
 /// Sea-level density derived as P0/(R T0) = 1.225 000 02 kg/m³ (Table 1.1 rounds to 1.225).
@@ -133,15 +140,15 @@ pub fn temperature_k(geopotential_m: f64) -> f64 {
 #[inline]
 pub fn pressure_pa(geopotential_m: f64, tropopause: TropopausePressure) -> f64 {
     if geopotential_m <= TROPOPAUSE_M {
-        let theta = (T0_K + LAPSE_K_PER_M * geopotential_m) / T0_K;
+        let theta = 1.0 + LAPSE_OVER_T0_PER_M * geopotential_m;
         // θ^5.2559 as exp(5.2559 ln θ): the same value to a few ulp, at half the cost of powf.
-        P0_PA * (TROPO_EXPONENT * theta.ln()).exp()
+        P0_PA * maths::exp(TROPO_EXPONENT * maths::ln(theta))
     } else {
         let p1 = match tropopause {
             TropopausePressure::Printed => P1_PA,
             TropopausePressure::Derived => derived_tropopause_pressure_pa(),
         };
-        p1 * (-STRATO_SCALE_PER_M * (geopotential_m - TROPOPAUSE_M)).exp()
+        p1 * maths::exp(-STRATO_SCALE_PER_M * (geopotential_m - TROPOPAUSE_M))
     }
 }
 
@@ -157,8 +164,8 @@ pub fn atmosphere_at_geopotential(geopotential_m: f64, tropopause: TropopausePre
     let temperature_k = temperature_k(geopotential_m);
     let pressure_pa = pressure_pa(geopotential_m, tropopause);
     let density_kgpm3 = pressure_pa / (R_AIR * temperature_k);
-    let theta_rel = temperature_k / T0_K;
-    let delta_rel = pressure_pa / P0_PA;
+    let theta_rel = temperature_k * INVERSE_T0;
+    let delta_rel = pressure_pa * INVERSE_P0;
     Atmosphere {
         geopotential_altitude_m: geopotential_m,
         temperature_k,

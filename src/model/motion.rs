@@ -4,6 +4,7 @@
 //! Sign conventions of SPEC_NOTES §1: γ2 > 0 climbs, γ1 > 0 is right wing down, h is up.
 
 use super::aircraft::BankKinematics;
+use crate::maths;
 use super::propulsion::{self, EngineDefinition};
 use super::state::State;
 
@@ -77,9 +78,9 @@ pub struct FlightPathTrig {
 impl FlightPathTrig {
     #[inline]
     pub fn new(state: &State) -> Self {
-        let (sin_bank, cos_bank) = state.bank_rad.sin_cos();
-        let (sin_path, cos_path) = state.flight_path_rad.sin_cos();
-        let (sin_heading, cos_heading) = state.heading_rad.sin_cos();
+        let (sin_bank, cos_bank) = maths::sin_cos(state.bank_rad);
+        let (sin_path, cos_path) = maths::sin_cos(state.flight_path_rad);
+        let (sin_heading, cos_heading) = maths::sin_cos(state.heading_rad);
         Self { sin_bank, cos_bank, sin_path, cos_path, sin_heading, cos_heading }
     }
 }
@@ -97,8 +98,10 @@ pub fn alpha_dot_closed_form(
     airspeed_mps: f64,
     trig: &FlightPathTrig,
 ) -> f64 {
-    let numerator = pitch_rate_radps - lift_no_lag_n / mass_airspeed + gravity_mps2 * trig.cos_bank * trig.cos_path / airspeed_mps;
-    numerator / (1.0 + lift_per_alpha_dot / mass_airspeed)
+    let inverse_mass_airspeed = 1.0 / mass_airspeed;
+    let numerator =
+        pitch_rate_radps - lift_no_lag_n * inverse_mass_airspeed + gravity_mps2 * trig.cos_bank * trig.cos_path / airspeed_mps;
+    numerator / (1.0 + lift_per_alpha_dot * inverse_mass_airspeed)
 }
 
 /// Eq 1.6: γ̇ = γ̇2 cos γ1 + γ̇3 cos γ2 sin γ1, the pitch-plane flight-path rate.
