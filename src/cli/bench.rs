@@ -61,8 +61,16 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let plain = (!args.no_baseline).then(|| time_plain(args, model, &fleet));
     report(args, &ecs, plain.as_ref());
     if let Some(path) = &args.record {
-        let recorded = super::bench_record::time_recorded(args.dt, args.integrator, args.threads, args.steps, model, &fleet, path)?;
-        super::bench_record::report(&recorded, args.aircraft, args.steps, args.json, ecs.aircraft_steps_per_s);
+        let run = super::bench_record::BenchRun {
+            dt_s: args.dt,
+            integrator: args.integrator,
+            threads: args.threads,
+            steps: args.steps,
+            model,
+            fleet: &fleet,
+        };
+        let recorded = super::bench_record::time_recorded(&run, path)?;
+        super::bench_record::report(&recorded, args.aircraft, args.steps, args.json);
     }
     Ok(())
 }

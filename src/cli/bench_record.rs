@@ -15,54 +15,152 @@ use crate::systems::{Fleet, FleetConfig};
 pub const BENCH_FLEET_RATE_HZ: f64 = 10.0;
 pub const BENCH_WATCH_RATE_HZ: f64 = 50.0;
 
-/// One recorded, timed run.
+/// Unrecorded and recorded runs, alternated `REPEATS` times (the machine's load drifts).
+pub const REPEATS: usize = 5;
+
+/// The logging benchmark's result: median wall times of both variants.
 pub struct RecordedTiming {
-    pub aircraft_steps_per_s: f64,
-    pub seconds: f64,
+    pub unrecorded_s: f64,
+    pub recorded_s: f64,
+    /// CPU time of the simulation (calling) thread: robust to other load on the machine.
+    pub unrecorded_sim_cpu_s: f64,
+    pub recorded_sim_cpu_s: f64,
+    /// CPU time of the whole process (simulation plus writer thread).
+    pub unrecorded_process_cpu_s: f64,
+    pub recorded_process_cpu_s: f64,
     pub summary: RecordingSummary,
 }
 
-/// Times `steps` recorded steps (after the same warm-up as the unrecorded run) plus `finish`.
-pub fn time_recorded(
-    dt_s: f64,
-    integrator: Integrator,
-    threads: usize,
-    steps: u64,
-    model: FlightModel,
-    fleet: &[(State, Controls)],
-    path: &Path,
-) -> Result<RecordedTiming, CliError> {
+/// Wall, calling-thread CPU and process CPU seconds of one timed run.
+#[derive(Clone, Copy)]
+struct Cost {
+    wall_s: f64,
+    thread_cpu_s: f64,
+    process_cpu_s: f64,
+}
+
+/// CPU time of the calling thread, s (Linux `/proc/thread-self/schedstat`; 0 elsewhere).
+fn thread_cpu_s() -> f64 {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap_or_default();
+    text.split_whitespace().next().and_then(|ns| ns.parse::<f64>().ok()).map_or(0.0, |ns| ns * 1e-9)
+}
+
+/// User plus system CPU time of the process, s (Linux `/proc/self/stat`, 100 Hz ticks).
+fn process_cpu_s() -> f64 {
+    let text = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after_name = text.rsplit_once(')').map_or("", |(_, rest)| rest);
+    let fields: Vec<&str> = after_name.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+/// Starts measuring; `finish` gives the cost since.
+struct Meter {
+    start: Instant,
+    thread_cpu_s: f64,
+    process_cpu_s: f64,
+}
+
+impl Meter {
+    fn start() -> Self {
+        Meter { start: Instant::now(), thread_cpu_s: thread_cpu_s(), process_cpu_s: process_cpu_s() }
+    }
+
+    fn finish(&self) -> Cost {
+        Cost {
+            wall_s: self.start.elapsed().as_secs_f64(),
+            thread_cpu_s: thread_cpu_s() - self.thread_cpu_s,
+            process_cpu_s: process_cpu_s() - self.process_cpu_s,
+        }
+    }
+}
+
+/// What every timed run flies.
+pub struct BenchRun<'a> {
+    pub dt_s: f64,
+    pub integrator: Integrator,
+    pub threads: usize,
+    pub steps: u64,
+    pub model: FlightModel,
+    pub fleet: &'a [(State, Controls)],
+}
+
+/// Alternates unrecorded and recorded runs of `steps` steps (after a warm-up of 5 %), the
+/// recorded span including `finish`; returns the medians.
+pub fn time_recorded(run: &BenchRun<'_>, path: &Path) -> Result<RecordedTiming, CliError> {
+    let (mut unrecorded, mut recorded, mut summary) = (Vec::new(), Vec::new(), None);
+    for _ in 0..REPEATS {
+        unrecorded.push(time_one(run, None)?.0);
+        let (cost, finished) = time_one(run, Some(path))?;
+        recorded.push(cost);
+        summary = finished;
+    }
+    let summary = summary.ok_or_else(|| CliError::input("no recorded run"))?;
+    let pick = |costs: &[Cost], part: fn(&Cost) -> f64| median(&mut costs.iter().map(part).collect::<Vec<_>>());
+    Ok(RecordedTiming {
+        unrecorded_s: pick(&unrecorded, |c| c.wall_s),
+        recorded_s: pick(&recorded, |c| c.wall_s),
+        unrecorded_sim_cpu_s: pick(&unrecorded, |c| c.thread_cpu_s),
+        recorded_sim_cpu_s: pick(&recorded, |c| c.thread_cpu_s),
+        unrecorded_process_cpu_s: pick(&unrecorded, |c| c.process_cpu_s),
+        recorded_process_cpu_s: pick(&recorded, |c| c.process_cpu_s),
+        summary,
+    })
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+/// One timed run, recorded to `path` if given.
+fn time_one(run: &BenchRun<'_>, path: Option<&Path>) -> Result<(Cost, Option<RecordingSummary>), CliError> {
     let input = |e: &dyn std::fmt::Display| CliError::input(e.to_string());
-    let plan = RecordingPlan::new(dt_s, BENCH_FLEET_RATE_HZ, BENCH_WATCH_RATE_HZ, 1.0).map_err(|e| input(&e))?;
-    let config = FleetConfig { dt_s, integrator, threads, observe_every: plan.observe_every(), ..FleetConfig::default() };
+    let plan = RecordingPlan::new(run.dt_s, BENCH_FLEET_RATE_HZ, BENCH_WATCH_RATE_HZ, 1.0).map_err(|e| input(&e))?;
+    let observe_every = if path.is_some() { plan.observe_every() } else { 0 };
+    let config = FleetConfig { dt_s: run.dt_s, integrator: run.integrator, threads: run.threads, observe_every, ..FleetConfig::default() };
     let mut engine = Fleet::new(config).map_err(|e| input(&e))?;
-    let model_ref = engine.add_model(model);
-    engine.spawn(fleet.iter().map(|(state, controls)| (model_ref, *state, *controls)));
+    let model_ref = engine.add_model(run.model);
+    engine.spawn(run.fleet.iter().map(|(state, controls)| (model_ref, *state, *controls)));
+    let warmup = (run.steps / 20).max(2);
+    let Some(path) = path else {
+        engine.run(warmup);
+        let meter = Meter::start();
+        engine.run(run.steps);
+        return Ok((meter.finish(), None));
+    };
     let mut recording = RecordingConfig::new(path);
     recording.fleet_rate_hz = BENCH_FLEET_RATE_HZ;
     recording.watch_rate_hz = BENCH_WATCH_RATE_HZ;
-    recording.watch_list = record::default_watch_list(fleet.len());
+    recording.watch_list = record::default_watch_list(run.fleet.len());
     recording.metadata.insert("scene".into(), "bench (dispersed cruise)".into());
-    recording.metadata.insert("threads".into(), threads.to_string());
+    recording.metadata.insert("threads".into(), run.threads.to_string());
     let handle = record::install(&mut engine, &recording).map_err(|e| input(&e))?;
-    engine.run((steps / 20).max(2));
-    let start = Instant::now();
-    engine.run(steps);
+    engine.run(warmup);
+    let meter = Meter::start();
+    engine.run(run.steps);
     let summary = handle.finish().map_err(|e| input(&e))?;
-    let seconds = start.elapsed().as_secs_f64();
-    Ok(RecordedTiming { aircraft_steps_per_s: fleet.len() as f64 * steps as f64 / seconds, seconds, summary })
+    Ok((meter.finish(), Some(summary)))
 }
 
-/// Prints the recorded run beside the unrecorded one.
-pub fn report(recorded: &RecordedTiming, aircraft: usize, steps: u64, json: bool, unrecorded_aircraft_steps_per_s: f64) {
-    let unrecorded_s = aircraft as f64 * steps as f64 / unrecorded_aircraft_steps_per_s;
-    let overhead_percent = 100.0 * (recorded.seconds / unrecorded_s - 1.0);
+/// Prints the recorded runs beside the unrecorded ones.
+pub fn report(recorded: &RecordedTiming, aircraft: usize, steps: u64, json: bool) {
+    let (unrecorded_s, recorded_s) = (recorded.unrecorded_s, recorded.recorded_s);
+    let overhead_percent = 100.0 * (recorded_s / unrecorded_s - 1.0);
+    let sim_cpu_percent = 100.0 * (recorded.recorded_sim_cpu_s / recorded.unrecorded_sim_cpu_s - 1.0);
+    let process_cpu_percent = 100.0 * (recorded.recorded_process_cpu_s / recorded.unrecorded_process_cpu_s - 1.0);
+    let aircraft_steps = aircraft as f64 * steps as f64;
     let summary = &recorded.summary;
     if json {
         let value = serde_json::json!({
             "recording": summary.path.display().to_string(),
             "unrecorded_s": unrecorded_s,
-            "recorded_s": recorded.seconds,
+            "recorded_s": recorded_s,
+            "repeats": REPEATS,
+            "sim_thread_cpu_s": [recorded.unrecorded_sim_cpu_s, recorded.recorded_sim_cpu_s],
+            "sim_thread_cpu_overhead_percent": sim_cpu_percent,
+            "process_cpu_s": [recorded.unrecorded_process_cpu_s, recorded.recorded_process_cpu_s],
+            "process_cpu_overhead_percent": process_cpu_percent,
             "overhead_percent": overhead_percent,
             "bytes": summary.bytes,
             "messages": summary.totals.messages,
@@ -74,12 +172,15 @@ pub fn report(recorded: &RecordedTiming, aircraft: usize, steps: u64, json: bool
     }
     println!(
         "recorded   : {:>7.2} M aircraft-steps/s  fleet {BENCH_FLEET_RATE_HZ} Hz, watch {BENCH_WATCH_RATE_HZ} Hz → {}",
-        recorded.aircraft_steps_per_s / 1e6,
+        aircraft_steps / recorded_s / 1e6,
         summary.path.display()
     );
     println!(
-        "logging    : {:.3} s without, {:.3} s with recording: overhead {overhead_percent:+.1} %",
-        unrecorded_s, recorded.seconds
+        "logging    : {unrecorded_s:.3} s without, {recorded_s:.3} s with recording (medians of {REPEATS} alternated runs): overhead {overhead_percent:+.1} %"
+    );
+    println!(
+        "CPU        : simulation thread {:.3} → {:.3} s ({sim_cpu_percent:+.1} %), process {:.2} → {:.2} s ({process_cpu_percent:+.1} %)",
+        recorded.unrecorded_sim_cpu_s, recorded.recorded_sim_cpu_s, recorded.unrecorded_process_cpu_s, recorded.recorded_process_cpu_s
     );
     println!(
         "file       : {} bytes, {} messages, {} aircraft-samples ({} fleet entries + {} watch), {:.1} bytes/aircraft-sample",

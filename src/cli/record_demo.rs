@@ -51,6 +51,9 @@ pub struct RecordDemoArgs {
     origin_lon: f64,
     #[arg(long, default_value = "scenes/aircraft/transport.toml")]
     aircraft_file: PathBuf,
+    /// Wall-clock pause after each simulated second, ms (lets tests signal a run mid-flight).
+    #[arg(long, default_value_t = 0)]
+    pace_ms: u64,
 }
 
 pub fn run(args: &RecordDemoArgs) -> Result<(), CliError> {
@@ -67,10 +70,14 @@ pub fn run(args: &RecordDemoArgs) -> Result<(), CliError> {
     println!("recording {} aircraft to {}", args.aircraft, handle.part_path().display());
     let _ = std::io::stdout().flush();
     let steps = (args.seconds / args.dt).round().max(0.0) as u64;
+    let steps_per_second = (1.0 / args.dt).round().max(1.0) as u64;
     let mut flown = 0;
     while flown < steps && !interrupt.is_set() {
         engine.step();
         flown += 1;
+        if args.pace_ms > 0 && flown.is_multiple_of(steps_per_second) {
+            std::thread::sleep(std::time::Duration::from_millis(args.pace_ms));
+        }
     }
     let summary = handle.finish().map_err(|e| input(&e))?;
     let how = if flown < steps { "interrupted" } else { "done" };
@@ -94,7 +101,7 @@ fn demo_fleet(args: &RecordDemoArgs) -> Result<(FlightModel, Vec<(State, Control
     let first_descending = fleet.len().saturating_sub(args.descending);
     for (state, _) in &mut fleet[first_descending..] {
         state.altitude_m = 150.0;
-        state.flight_path_rad = -0.1;
+        state.flight_path_rad = -0.3;
     }
     Ok((model, fleet))
 }

@@ -90,7 +90,7 @@ impl RecordingPlan {
 
     /// True when a fleet observing every `observe_every` steps observes every fleet tick.
     pub fn accepts_observe_every(&self, observe_every: u64) -> bool {
-        self.fleet_every_steps == 0 || (observe_every != 0 && self.fleet_every_steps % observe_every == 0)
+        self.fleet_every_steps == 0 || (observe_every != 0 && self.fleet_every_steps.is_multiple_of(observe_every))
     }
 
     pub fn is_fleet_tick(&self, step_index: u64) -> bool {
@@ -107,7 +107,7 @@ impl RecordingPlan {
 }
 
 fn is_multiple(step_index: u64, every: u64) -> bool {
-    every != 0 && step_index % every == 0
+    every != 0 && step_index.is_multiple_of(every)
 }
 
 /// Steps between samples of a topic at `rate_hz` (0 Hz: 0, off); an error unless 1/rate is a

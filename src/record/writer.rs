@@ -22,6 +22,9 @@ use crate::systems::{EventKind, FleetEvent};
 
 /// Target uncompressed chunk size (chunks also close at every flush).
 pub const CHUNK_SIZE_BYTES: u64 = 2 * 1024 * 1024;
+/// zstd level: 1 (fastest) keeps the writer thread at a few percent of a core for 1000
+/// aircraft; level 3 (the codec default) saves a few percent of size for about twice the CPU.
+pub const ZSTD_LEVEL: u32 = 1;
 
 pub(crate) type McapFile = mcap::Writer<BufWriter<File>>;
 
@@ -94,6 +97,7 @@ pub(crate) fn open(
     let options = WriteOptions::new()
         .compression(Some(Compression::Zstd))
         .chunk_size(Some(CHUNK_SIZE_BYTES))
+        .compression_level(ZSTD_LEVEL)
         .compression_threads(0);
     let mut mcap = options.create(BufWriter::with_capacity(1 << 20, file))?;
     let channels = add_channels(&mut mcap, &config.watch_list)?;

@@ -1,0 +1,330 @@
+//! Recordings read back with the mcap crate: every message decoded dynamically with the
+//! schema stored in the file, topics and channel counts, metadata, attachments, events,
+//! determinism; a run killed mid-flight recovered up to its last flush; a run interrupted
+//! with SIGINT finished as a complete, valid file.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use mcap::read::{MessageStream, Summary};
+use prost_reflect::{DescriptorPool, DynamicMessage, MessageDescriptor, ReflectMessage, Value};
+use skyfleet::model::airspeed::SpeedSpec;
+use skyfleet::model::{AircraftDefinition, FlightModel};
+use skyfleet::record::inspect::inspect_bytes;
+use skyfleet::record::recover::recover;
+use skyfleet::record::{self, RecordingConfig, RecordingPlan, RecordingSummary, epoch, topics};
+use skyfleet::systems::{Fleet, FleetConfig};
+use skyfleet::trim::closed_form_level_trim;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("skyfleet-mcap-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name)
+}
+
+fn transport() -> FlightModel {
+    let definition = AircraftDefinition::from_file(Path::new("scenes/aircraft/transport.toml")).expect("aircraft loads");
+    FlightModel::new(&definition).expect("valid model")
+}
+
+/// A trimmed fleet of `count` aircraft 1 km apart, the last `descending` low and diving.
+fn fleet(count: usize, descending: usize, plan: &RecordingPlan) -> Fleet {
+    let model = transport();
+    let trim = closed_form_level_trim(&model, 5000.0, SpeedSpec::Mach(0.6)).expect("§6 trim");
+    let config = FleetConfig { observe_every: plan.observe_every(), ..FleetConfig::default() };
+    let mut fleet = Fleet::new(config).expect("fleet builds");
+    let model_ref = fleet.add_model(model);
+    fleet.spawn((0..count).map(|i| {
+        let mut state = trim.state;
+        state.east_m = 1000.0 * i as f64;
+        state.heading_rad = 0.1 * i as f64;
+        if i >= count - descending {
+            state.altitude_m = 150.0;
+            state.flight_path_rad = -0.3;
+        }
+        (model_ref, state, trim.controls)
+    }));
+    fleet
+}
+
+fn config(path: &Path, watch: u32) -> RecordingConfig {
+    let mut config = RecordingConfig::new(path);
+    config.start_epoch_ns = epoch::parse_utc_ns("2025-06-01T12:00:00Z").unwrap();
+    config.watch_list = (0..watch).collect();
+    config.origin_latitude_deg = 46.0;
+    config.origin_longitude_deg = 7.0;
+    config.metadata.insert("scene".into(), "tests/mcap.rs".into());
+    config.metadata.insert("seed".into(), "7".into());
+    config.metadata.insert("threads".into(), "1".into());
+    config.attachments.push(record::Attachment {
+        name: "scene.toml".into(),
+        media_type: "application/toml".into(),
+        data: b"name = \"test\"\n".to_vec(),
+    });
+    config
+}
+
+/// Records `count` aircraft for `seconds` (10 Hz fleet, 50 Hz watch).
+fn record_fleet(path: &Path, count: usize, descending: usize, watch: u32, seconds: f64) -> RecordingSummary {
+    let plan = RecordingPlan::new(0.01, 10.0, 50.0, 1.0).unwrap();
+    let mut fleet = fleet(count, descending, &plan);
+    let handle = record::install(&mut fleet, &config(path, watch)).expect("recorder installs");
+    fleet.run((seconds / 0.01).round() as u64);
+    handle.finish().expect("recording finishes")
+}
+
+/// Decoders built from the schemas stored in the file, by schema name.
+#[derive(Default)]
+struct Decoders(HashMap<String, MessageDescriptor>);
+
+impl Decoders {
+    fn decode(&mut self, message: &mcap::Message<'_>) -> DynamicMessage {
+        let schema = message.channel.schema.as_ref().expect("every channel has a schema");
+        assert_eq!(schema.encoding, "protobuf");
+        assert_eq!(message.channel.message_encoding, "protobuf");
+        let descriptor = self.0.entry(schema.name.clone()).or_insert_with(|| {
+            let pool = DescriptorPool::decode(schema.data.as_ref()).expect("schema data is a FileDescriptorSet");
+            pool.get_message_by_name(&schema.name).expect("schema name is the fully qualified message name")
+        });
+        let decoded = DynamicMessage::decode(descriptor.clone(), message.data.as_ref()).expect("message decodes with its schema");
+        assert_eq!(decoded.unknown_fields().count(), 0, "{}: fields missing from the schema", schema.name);
+        decoded
+    }
+}
+
+fn field(message: &DynamicMessage, name: &str) -> Value {
+    message.get_field_by_name(name).unwrap_or_else(|| panic!("{} has no field {name}", message.descriptor().full_name())).into_owned()
+}
+
+fn f64_field(message: &DynamicMessage, name: &str) -> f64 {
+    field(message, name).as_f64().unwrap_or_else(|| panic!("{name} is not a double"))
+}
+
+/// Every message of a file in file order, decoded; the linear reader stops at the first error.
+fn decode_all(bytes: &[u8]) -> (Vec<(String, u64, DynamicMessage, Vec<u8>)>, Option<String>) {
+    let mut decoders = Decoders::default();
+    let mut messages = Vec::new();
+    let stream = MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into()).expect("starts with magic");
+    for message in stream {
+        match message {
+            Ok(message) => {
+                let decoded = decoders.decode(&message);
+                messages.push((message.channel.topic.clone(), message.log_time, decoded, message.data.to_vec()));
+            }
+            Err(error) => return (messages, Some(error.to_string())),
+        }
+    }
+    (messages, None)
+}
+
+#[test]
+fn every_message_decodes_with_its_schema_and_the_file_is_complete() {
+    let path = scratch("complete.mcap");
+    let summary = record_fleet(&path, 12, 2, 4, 5.0);
+    assert!(!record::part_path(&path).exists(), "the .part file is renamed when finished");
+    let bytes = std::fs::read(&path).unwrap();
+    let index = Summary::read(&bytes).expect("summary reads").expect("a finished file has a summary");
+    let stats = index.stats.as_ref().expect("statistics");
+    assert_eq!(stats.message_count, summary.totals.messages);
+    assert_eq!(index.channels.len(), 4 + 3 * 4);
+    assert!(stats.chunk_count >= 5, "at least one chunk per simulated second, got {}", stats.chunk_count);
+
+    let (messages, error) = decode_all(&bytes);
+    assert_eq!(error, None);
+    assert_eq!(messages.len() as u64, summary.totals.messages);
+    let start_ns = epoch::parse_utc_ns("2025-06-01T12:00:00Z").unwrap();
+    assert_eq!(messages.first().map(|m| m.1), Some(start_ns), "log time starts at the scene epoch");
+    let count = |topic: &str| messages.iter().filter(|m| m.0 == topic).count();
+    assert_eq!(count(topics::FLEET_STATE), 50);
+    assert_eq!(count(topics::FLEET_POSES), 50);
+    assert_eq!(count("/aircraft/0000/fix"), 250);
+    assert_eq!(count("/aircraft/0003/transform"), 250);
+    assert_eq!(count("/aircraft/0002/state"), 250);
+    assert_eq!(count(topics::EVENTS), 2, "two ground contacts");
+    assert_eq!(count(topics::LOG), 2);
+
+    for (topic, log_time, message, _) in &messages {
+        match message.descriptor().full_name() {
+            "foxglove.LocationFix" => {
+                assert!(message.has_field_by_name("color"), "{topic}: a LocationFix needs a colour for Rerun");
+                let latitude = f64_field(message, "latitude");
+                assert!((45.9..46.1).contains(&latitude), "{topic}: latitude {latitude}");
+            }
+            "skyfleet.FleetState" => {
+                let ids = field(message, "id");
+                assert_eq!(ids.as_list().unwrap().len(), 12);
+                let time_s = f64_field(message, "time_s");
+                assert_eq!(*log_time, start_ns + (time_s * 1e9).round() as u64);
+            }
+            "skyfleet.AircraftState" => {
+                assert!(f64_field(message, "thrust_n") > 0.0 && f64_field(message, "lift_n") > 0.0);
+                assert!(f64_field(message, "temperature_k") > 200.0);
+            }
+            "skyfleet.Event" => {
+                assert_eq!(field(message, "kind").as_str(), Some("ground_contact"));
+                assert!(f64_field(message, "time_s") > 0.0);
+            }
+            "foxglove.PosesInFrame" => assert_eq!(field(message, "poses").as_list().unwrap().len(), 12),
+            "foxglove.FrameTransform" | "foxglove.Log" => {}
+            other => panic!("unexpected schema {other} on {topic}"),
+        }
+    }
+
+    let metadata_index = index.metadata_indexes.first().expect("a metadata record");
+    let metadata = mcap::read::metadata(&bytes, metadata_index).unwrap();
+    for key in ["skyfleet_version", "scene", "seed", "threads", "start_epoch", "watch_list"] {
+        assert!(metadata.metadata.contains_key(key), "metadata lacks {key}");
+    }
+    let attachment = mcap::read::attachment(&bytes, &index.attachment_indexes[0]).unwrap();
+    assert_eq!((attachment.name.as_str(), attachment.data.as_ref()), ("scene.toml", b"name = \"test\"\n".as_slice()));
+}
+
+#[test]
+fn the_fleet_snapshot_is_the_fleet_in_id_order() {
+    let path = scratch("snapshot.mcap");
+    record_fleet(&path, 5, 0, 1, 0.5);
+    let bytes = std::fs::read(&path).unwrap();
+    let (messages, _) = decode_all(&bytes);
+    let first = &messages.iter().find(|m| m.0 == topics::FLEET_STATE).unwrap().2;
+    let ids: Vec<u32> = field(first, "id").as_list().unwrap().iter().map(|v| v.as_u32().unwrap()).collect();
+    assert_eq!(ids, [0, 1, 2, 3, 4]);
+    let east: Vec<f32> = field(first, "east_m").as_list().unwrap().iter().map(|v| v.as_f32().unwrap()).collect();
+    assert_eq!(east, [0.0, 1000.0, 2000.0, 3000.0, 4000.0]);
+    let mach: Vec<f32> = field(first, "mach").as_list().unwrap().iter().map(|v| v.as_f32().unwrap()).collect();
+    assert!(mach.iter().all(|m| (m - 0.6).abs() < 1e-4), "observed Mach {mach:?}");
+}
+
+#[test]
+fn channel_count_does_not_grow_with_the_fleet_and_recordings_are_deterministic() {
+    let (small, large, again) = (scratch("n5.mcap"), scratch("n60.mcap"), scratch("n60-again.mcap"));
+    record_fleet(&small, 5, 0, 3, 1.0);
+    record_fleet(&large, 60, 0, 3, 1.0);
+    record_fleet(&again, 60, 0, 3, 1.0);
+    let channels = |path: &Path| Summary::read(&std::fs::read(path).unwrap()).unwrap().unwrap().channels.len();
+    assert_eq!(channels(&small), channels(&large));
+    assert_eq!(std::fs::read(&large).unwrap(), std::fs::read(&again).unwrap(), "same run, same bytes");
+}
+
+#[test]
+fn bad_rates_watch_lists_and_epochs_are_errors_not_panics() {
+    let plan = RecordingPlan::new(0.01, 10.0, 50.0, 1.0).unwrap();
+    let path = scratch("bad.mcap");
+    let mut bad_rate = config(&path, 2);
+    bad_rate.watch_rate_hz = 30.0;
+    assert!(matches!(record::install(&mut fleet(4, 0, &plan), &bad_rate), Err(record::RecordError::Rate { .. })));
+    let mut bad_watch = config(&path, 2);
+    bad_watch.watch_list = vec![1, 9];
+    assert!(record::install(&mut fleet(4, 0, &plan), &bad_watch).is_err());
+    let mut bad_epoch = config(&path, 2);
+    bad_epoch.start_epoch_ns = 0;
+    assert!(record::install(&mut fleet(4, 0, &plan), &bad_epoch).is_err());
+    let unobserved = RecordingPlan::new(0.01, 0.0, 50.0, 1.0).unwrap();
+    assert!(record::install(&mut fleet(4, 0, &unobserved), &config(&path, 2)).is_err(), "fleet topic needs observations");
+}
+
+/// The CLI with the hidden `record-demo` command: 20 aircraft (2 watched), paced so signals
+/// land mid-flight.
+fn spawn_demo(out: &Path, seconds: f64, pace_ms: u64) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_skyfleet"))
+        .args(["record-demo", "--aircraft", "20", "--watch", "2", "--descending", "1"])
+        .args(["--seconds", &seconds.to_string(), "--pace-ms", &pace_ms.to_string()])
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("skyfleet runs")
+}
+
+/// Waits until the `.part` file holds at least `seconds` of flushed data.
+fn wait_for_flushed(part: &Path, seconds: f64, child: &mut Child) {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it was signalled");
+        assert!(Instant::now() < deadline, "no flushed data in {}", part.display());
+        if let Ok(bytes) = std::fs::read(part) {
+            if inspect_bytes(&bytes).map(|i| i.duration_s() >= seconds).unwrap_or(false) {
+                return;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn wait_with_timeout(child: &mut Child, timeout: Duration) -> std::process::ExitStatus {
+    let deadline = Instant::now() + timeout;
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        assert!(Instant::now() < deadline, "the run did not stop");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_killed_run_is_recovered_up_to_its_last_flush() {
+    let out = scratch("killed.mcap");
+    let part = record::part_path(&out);
+    let mut child = spawn_demo(&out, 10_000.0, 40);
+    wait_for_flushed(&part, 3.0, &mut child);
+    child.kill().expect("SIGKILL");
+    child.wait().unwrap();
+    assert!(!out.exists(), "a killed run never renames its .part file");
+
+    let damaged = std::fs::read(&part).unwrap();
+    assert!(Summary::read(&damaged).is_err() || Summary::read(&damaged).unwrap().is_none());
+    let (flushed, _) = decode_all(&damaged);
+    let recovered_path = scratch("killed-recovered.mcap");
+    let report = recover(&part, &recovered_path).expect("recovers");
+    assert!(report.stopped_by.is_some());
+    assert_eq!(report.messages as usize, flushed.len());
+    assert!((report.metadata, report.attachments) == (1, 1));
+
+    let recovered = std::fs::read(&recovered_path).unwrap();
+    let index = Summary::read(&recovered).unwrap().expect("the recovered file is complete");
+    assert_eq!(index.stats.unwrap().message_count as usize, flushed.len());
+    let (messages, error) = decode_all(&recovered);
+    assert_eq!(error, None);
+    let last_s = (messages.last().unwrap().1 - messages[0].1) as f64 * 1e-9;
+    assert!(last_s >= 3.0 - 0.021, "recovered {last_s} s");
+
+    // The run is deterministic: what was recovered is exactly the start of a complete run.
+    let reference_path = scratch("killed-reference.mcap");
+    let mut reference = spawn_demo(&reference_path, last_s.ceil() + 1.0, 0);
+    assert!(wait_with_timeout(&mut reference, Duration::from_secs(120)).success());
+    let (reference_messages, _) = decode_all(&std::fs::read(&reference_path).unwrap());
+    assert!(reference_messages.len() > messages.len());
+    for (got, want) in messages.iter().zip(&reference_messages) {
+        assert_eq!((&got.0, got.1), (&want.0, want.1));
+        assert!(got.3 == want.3, "{} at {}: payloads differ", got.0, got.1);
+    }
+}
+
+#[test]
+fn sigint_ends_the_run_at_a_step_and_finishes_the_file() {
+    let out = scratch("interrupted.mcap");
+    let part = record::part_path(&out);
+    let mut child = spawn_demo(&out, 10_000.0, 40);
+    wait_for_flushed(&part, 1.0, &mut child);
+    // SAFETY: kill(2) on our own child's pid.
+    let sent = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    assert_eq!(sent, 0);
+    let status = wait_with_timeout(&mut child, Duration::from_secs(60));
+    let output = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(status.success(), "exit {status:?}: {}", String::from_utf8_lossy(&output.stderr));
+    assert!(stdout.contains("interrupted at t ="), "{stdout}");
+    assert!(out.exists() && !part.exists(), "finished and renamed");
+
+    let bytes = std::fs::read(&out).unwrap();
+    let index = Summary::read(&bytes).unwrap().expect("complete file");
+    let (messages, error) = decode_all(&bytes);
+    assert_eq!(error, None);
+    assert_eq!(index.stats.unwrap().message_count as usize, messages.len());
+    let inspection = inspect_bytes(&bytes).unwrap();
+    assert!(inspection.complete && inspection.stopped_by.is_none());
+    assert!(inspection.duration_s() >= 1.0 && inspection.duration_s() < 10_000.0);
+}
