@@ -8,6 +8,7 @@
 //! - [`systems`] (folder `systems/`): the bevy_ecs engine that drives the model over fleets.
 //! - [`plain_loop`] (file `benches/plain_loop.rs`): the hand-written baseline loop.
 //! - [`trim`]: equilibria (closed-form level trim and a general Newton trim).
+//! - [`montecarlo`]: Monte Carlo studies: dispersions, outcomes, statistics, plots.
 //! - [`linear`]: linearisation about a trim (eqs 1.82–1.83), eigenvalues and modes.
 
 pub mod cli;
@@ -16,6 +17,7 @@ pub mod integrator;
 pub mod linear;
 pub mod maths;
 pub mod model;
+pub mod montecarlo;
 #[path = "../benches/plain_loop.rs"]
 pub mod plain_loop;
 pub mod record;

@@ -8,6 +8,7 @@ pub mod components;
 pub mod controls;
 pub mod events;
 pub mod fleet;
+pub mod montecarlo;
 pub mod motion;
 pub mod observe;
 pub mod output;

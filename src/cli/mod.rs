@@ -5,6 +5,8 @@ mod bench;
 mod bench_record;
 mod inspect;
 mod linearize;
+mod merge;
+mod montecarlo;
 mod record_demo;
 mod recover;
 mod run;
@@ -51,6 +53,10 @@ enum Command {
     Trim(trim::TrimArgs),
     /// Linear model (eqs 1.82–1.83) about a trim: matrices, eigenvalues and modes.
     Linearize(linearize::LinearizeArgs),
+    /// Fly a Monte Carlo study: dispersed samples, outcomes.csv, summary.json, plots.
+    Montecarlo(montecarlo::MonteCarloArgs),
+    /// Combine the outcome tables of study shards into the single-run files.
+    Merge(merge::MergeArgs),
     /// What a recording holds: topics, message counts, time range, events.
     Inspect(inspect::InspectArgs),
     /// A complete, valid recording from an interrupted one (up to its last flush).
@@ -70,6 +76,8 @@ pub fn main() -> i32 {
         Command::Bench(args) => bench::run(&args),
         Command::Trim(args) => trim::run(&args),
         Command::Linearize(args) => linearize::run(&args),
+        Command::Montecarlo(args) => montecarlo::run(&args),
+        Command::Merge(args) => merge::run(&args),
         Command::Inspect(args) => inspect::run(&args),
         Command::Recover(args) => recover::run(&args),
         Command::RecordDemo(args) => record_demo::run(&args),

@@ -1,0 +1,196 @@
+//! Dispersions: distributions, the per-sample random streams and the Gaussian copula that
+//! correlates them.
+//!
+//! Every dispersion j of sample i is one standard normal z_j drawn, in declaration order, from
+//! the ChaCha8 stream `(master seed, i)` (`seed_from_u64(seed)` then `set_stream(i)`): a
+//! sample's draw depends on nothing but the seed, its index and the scene, never on threads,
+//! shards or which other samples are flown. Correlated normals are `L z` with `L` the Cholesky
+//! factor of the declared correlation matrix; each z is then mapped to its distribution
+//! exactly (normal, log-normal) or through u = Φ(z) and the inverse CDF (truncated normal,
+//! uniform, choice): a Gaussian copula.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+
+/// A distribution of one dispersed value, in the scene's units.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Distribution {
+    Normal { mean: f64, std: f64 },
+    /// Normal (mean, std) restricted to [min, max], by inverse CDF; `cdf_*` = Φ((bound − mean)/std).
+    TruncatedNormal { mean: f64, std: f64, min: f64, max: f64, cdf_min: f64, cdf_max: f64 },
+    Uniform { min: f64, max: f64 },
+    /// exp(μ + σ z), with μ, σ of the logarithm.
+    LogNormal { mu: f64, sigma: f64 },
+    /// `values[k]` for the first k whose cumulative weight exceeds u.
+    Choice { values: Vec<f64>, cumulative: Vec<f64> },
+}
+
+impl Distribution {
+    /// A truncated normal on [min, max].
+    pub fn truncated_normal(mean: f64, std: f64, min: f64, max: f64) -> Self {
+        Distribution::TruncatedNormal {
+            mean,
+            std,
+            min,
+            max,
+            cdf_min: normal_cdf((min - mean) / std),
+            cdf_max: normal_cdf((max - mean) / std),
+        }
+    }
+
+    /// A log-normal with the given mean and standard deviation of the value itself:
+    /// σ² = ln(1 + s²/m²), μ = ln m − σ²/2.
+    pub fn log_normal(mean: f64, std: f64) -> Self {
+        let sigma2 = (1.0 + (std / mean).powi(2)).ln();
+        Distribution::LogNormal { mu: mean.ln() - 0.5 * sigma2, sigma: sigma2.sqrt() }
+    }
+
+    /// A discrete choice; weights default to equal.
+    pub fn choice(values: Vec<f64>, weights: Option<&[f64]>) -> Self {
+        let weights: Vec<f64> = weights.map_or_else(|| vec![1.0; values.len()], <[f64]>::to_vec);
+        let total: f64 = weights.iter().sum();
+        let mut running = 0.0;
+        let cumulative = weights.iter().map(|w| {
+            running += w;
+            running / total
+        });
+        Distribution::Choice { cumulative: cumulative.collect(), values }
+    }
+
+    /// The value for a standard normal variate z.
+    pub fn from_standard_normal(&self, z: f64) -> f64 {
+        match self {
+            Distribution::Normal { mean, std } => mean + std * z,
+            Distribution::TruncatedNormal { mean, std, min, max, cdf_min, cdf_max } => {
+                let u = cdf_min + normal_cdf(z) * (cdf_max - cdf_min);
+                // Clamped: rounding must not step outside the bounds the scene validates.
+                (mean + std * normal_quantile(u.clamp(f64::MIN_POSITIVE, 1.0 - f64::EPSILON / 2.0))).clamp(*min, *max)
+            }
+            Distribution::Uniform { min, max } => (min + normal_cdf(z) * (max - min)).clamp(*min, *max),
+            Distribution::LogNormal { mu, sigma } => (mu + sigma * z).exp(),
+            Distribution::Choice { values, cumulative } => {
+                let u = normal_cdf(z);
+                let k = cumulative.iter().position(|&c| u < c).unwrap_or(values.len() - 1);
+                values[k]
+            }
+        }
+    }
+}
+
+/// Standard normal CDF Φ(z) = erfc(−z/√2)/2.
+pub fn normal_cdf(z: f64) -> f64 {
+    0.5 * libm::erfc(-z / std::f64::consts::SQRT_2)
+}
+
+/// Standard normal quantile Φ⁻¹(u) for u in (0, 1): Acklam's rational approximation
+/// (relative error 1.2e-9) refined by one Halley step on Φ, to about machine precision.
+#[allow(clippy::excessive_precision)]
+pub fn normal_quantile(u: f64) -> f64 {
+    const A: [f64; 6] = [-3.969683028665376e1, 2.209460984245205e2, -2.759285104469687e2, 1.383577518672690e2, -3.066479806614716e1, 2.506628277459239];
+    const B: [f64; 5] = [-5.447609879822406e1, 1.615858368580409e2, -1.556989798598866e2, 6.680131188771972e1, -1.328068155288572e1];
+    const C: [f64; 6] = [-7.784894002430293e-3, -3.223964580411365e-1, -2.400758277161838, -2.549732539343734, 4.374664141464968, 2.938163982698783];
+    const D: [f64; 4] = [7.784695709041462e-3, 3.224671290700398e-1, 2.445134137142996, 3.754408661907416];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5]) / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    let x = if u < 0.02425 {
+        tail((-2.0 * u.ln()).sqrt())
+    } else if u > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - u).ln()).sqrt())
+    } else {
+        let q = u - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    };
+    let error = normal_cdf(x) - u;
+    let step = error * (2.0 * std::f64::consts::PI).sqrt() * (0.5 * x * x).exp();
+    x - step / (1.0 + 0.5 * x * step)
+}
+
+/// Draws every dispersion's value for one sample.
+#[derive(Clone, Debug)]
+pub struct Sampler {
+    pub seed: u64,
+    pub distributions: Vec<Distribution>,
+    /// Lower Cholesky factor of the correlation matrix (row-major), when any is declared.
+    pub cholesky: Option<Vec<Vec<f64>>>,
+}
+
+impl Sampler {
+    /// The standard normals of sample `index`, correlated.
+    pub fn normals(&self, index: u64) -> Vec<f64> {
+        let mut stream = ChaCha8Rng::seed_from_u64(self.seed);
+        stream.set_stream(index);
+        let z: Vec<f64> = self.distributions.iter().map(|_| stream.sample(StandardNormal)).collect();
+        match &self.cholesky {
+            Some(lower) => lower.iter().map(|row| row.iter().zip(&z).map(|(l, z)| l * z).sum()).collect(),
+            None => z,
+        }
+    }
+
+    /// The dispersed values of sample `index`, in declaration order.
+    pub fn draw(&self, index: u64) -> Vec<f64> {
+        self.normals(index).iter().zip(&self.distributions).map(|(&z, d)| d.from_standard_normal(z)).collect()
+    }
+}
+
+/// Lower Cholesky factor of a symmetric matrix; `None` if it is not positive definite.
+pub fn cholesky(matrix: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
+    let n = matrix.len();
+    let mut lower = vec![vec![0.0; n]; n];
+    for i in 0..n {
+        for j in 0..=i {
+            let sum: f64 = (0..j).map(|k| lower[i][k] * lower[j][k]).sum();
+            if i == j {
+                let pivot = matrix[i][i] - sum;
+                if pivot.is_nan() || pivot <= 1e-12 {
+                    return None;
+                }
+                lower[i][j] = pivot.sqrt();
+            } else {
+                lower[i][j] = (matrix[i][j] - sum) / lower[j][j];
+            }
+        }
+    }
+    Some(lower)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantile_inverts_the_cdf() {
+        for &u in &[1e-12, 1e-6, 0.01, 0.02425, 0.1, 0.5, 0.7, 0.975, 0.999999] {
+            let z = normal_quantile(u);
+            assert!((normal_cdf(z) - u).abs() <= 1e-14 * u.max(1e-3), "u {u}: Φ(Φ⁻¹(u)) = {}", normal_cdf(z));
+        }
+        assert!((normal_quantile(0.975) - 1.959963984540054).abs() < 1e-12);
+    }
+
+    #[test]
+    fn truncated_normal_stays_inside_its_bounds() {
+        let d = Distribution::truncated_normal(0.0, 1.0, -0.5, 2.0);
+        for z in [-40.0, -8.0, -1.0, 0.0, 1.0, 8.0, 40.0] {
+            let x = d.from_standard_normal(z);
+            assert!((-0.5..=2.0).contains(&x), "{z} → {x}");
+        }
+    }
+
+    #[test]
+    fn cholesky_reproduces_the_matrix_and_rejects_indefinite_ones() {
+        let m = vec![vec![1.0, 0.6], vec![0.6, 1.0]];
+        let l = cholesky(&m).unwrap();
+        assert!((l[1][0] - 0.6).abs() < 1e-15 && (l[1][1] - 0.8).abs() < 1e-15);
+        assert!(cholesky(&[vec![1.0, 1.2], vec![1.2, 1.0]]).is_none());
+    }
+
+    #[test]
+    fn choice_follows_its_weights() {
+        let d = Distribution::choice(vec![1.0, 2.0], Some(&[1.0, 3.0]));
+        assert_eq!(d.from_standard_normal(normal_quantile(0.2)), 1.0);
+        assert_eq!(d.from_standard_normal(normal_quantile(0.3)), 2.0);
+    }
+}

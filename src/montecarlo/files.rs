@@ -1,0 +1,216 @@
+//! The study's files: `outcomes.csv` (one row per sample), `summary.json` (statistics), and
+//! merging shards' tables back into the single-run files.
+//!
+//! Both are functions of the rows alone (plus the study size and seed), written with a fixed
+//! column order and Rust's shortest round-trip float formatting (`{:?}`; NaN as an empty
+//! cell), so the same samples give the same bytes however they were flown, and a table read
+//! back gives exactly the values it was written from.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::stats::Statistics;
+use super::study::{STATUSES, SampleRow};
+use super::{MonteCarloError, Shard};
+
+/// A study's table: what `outcomes.csv` holds, with the study's size and seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutcomeTable {
+    pub samples: u64,
+    pub seed: u64,
+    pub input_names: Vec<String>,
+    pub outcome_names: Vec<String>,
+    pub rows: Vec<SampleRow>,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Samples of the whole study.
+    pub samples: u64,
+    pub seed: u64,
+    /// `I/K` for one shard, absent for a whole (or merged) study.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<String>,
+    /// Rows in this table.
+    pub rows: usize,
+    /// Rows per status, in a fixed order.
+    pub statuses: Vec<StatusCount>,
+    pub inputs: Vec<Named>,
+    pub outcomes: Vec<Named>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct StatusCount {
+    pub status: String,
+    pub count: usize,
+}
+
+/// Statistics of one named column.
+#[derive(Clone, Debug, Serialize)]
+pub struct Named {
+    pub name: String,
+    #[serde(flatten)]
+    pub statistics: Statistics,
+}
+
+fn cell(value: f64) -> String {
+    if value.is_nan() { String::new() } else { format!("{value:?}") }
+}
+
+impl OutcomeTable {
+    /// The CSV text: `sample,status,<inputs>,<outcomes>`.
+    pub fn to_csv(&self) -> String {
+        let mut text = String::with_capacity(64 * (self.rows.len() + 1) * (2 + self.input_names.len() + self.outcome_names.len()) / 4);
+        let header: Vec<&str> = ["sample", "status"].into_iter().chain(self.input_names.iter().map(String::as_str)).chain(self.outcome_names.iter().map(String::as_str)).collect();
+        text.push_str(&header.join(","));
+        text.push('\n');
+        for row in &self.rows {
+            let _ = write!(text, "{},{}", row.index, row.status);
+            for value in row.inputs.iter().chain(&row.outcomes) {
+                text.push(',');
+                text.push_str(&cell(*value));
+            }
+            text.push('\n');
+        }
+        text
+    }
+
+    /// Parses `outcomes.csv` text (its study size and seed come from the summary).
+    pub fn from_csv(text: &str, samples: u64, seed: u64, origin: &str) -> Result<Self, MonteCarloError> {
+        let bad = |line: usize, message: String| MonteCarloError::File { path: origin.to_string(), message: format!("line {line}: {message}") };
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().ok_or_else(|| bad(1, "empty file".into()))?.split(',').collect();
+        if header.len() < 2 || header[0] != "sample" || header[1] != "status" {
+            return Err(bad(1, "the header must start with sample,status".into()));
+        }
+        let outcome_start = header.iter().position(|h| !h.contains('.') && !h.contains('[') && *h != "sample" && *h != "status").unwrap_or(header.len());
+        let input_names: Vec<String> = header[2..outcome_start].iter().map(|s| s.to_string()).collect();
+        let outcome_names: Vec<String> = header[outcome_start..].iter().map(|s| s.to_string()).collect();
+        let mut rows = Vec::new();
+        for (k, line) in lines.enumerate() {
+            let cells: Vec<&str> = line.split(',').collect();
+            if cells.len() != header.len() {
+                return Err(bad(k + 2, format!("{} cells, the header has {}", cells.len(), header.len())));
+            }
+            let index = cells[0].parse().map_err(|_| bad(k + 2, format!("sample '{}' is not an index", cells[0])))?;
+            let number = |c: &str| if c.is_empty() { Ok(f64::NAN) } else { c.parse::<f64>().map_err(|_| bad(k + 2, format!("'{c}' is not a number"))) };
+            let values = cells[2..].iter().map(|c| number(c)).collect::<Result<Vec<_>, _>>()?;
+            let (inputs, outcomes) = values.split_at(input_names.len());
+            rows.push(SampleRow { index, status: cells[1].to_string(), inputs: inputs.to_vec(), outcomes: outcomes.to_vec() });
+        }
+        Ok(OutcomeTable { samples, seed, input_names, outcome_names, rows })
+    }
+
+    /// Statistics of every column, over the rows in order.
+    pub fn summary(&self, shard: Shard) -> Summary {
+        let column = |pick: &dyn Fn(&SampleRow) -> f64| -> Statistics { Statistics::of(&self.rows.iter().map(pick).collect::<Vec<_>>()) };
+        let inputs = self.input_names.iter().enumerate().map(|(j, name)| Named { name: name.clone(), statistics: column(&|r| r.inputs[j]) }).collect();
+        let outcomes = self.outcome_names.iter().enumerate().map(|(j, name)| Named { name: name.clone(), statistics: column(&|r| r.outcomes[j]) }).collect();
+        let statuses = STATUSES.iter().map(|s| StatusCount { status: s.to_string(), count: self.rows.iter().filter(|r| r.status == *s).count() }).collect();
+        Summary {
+            samples: self.samples,
+            seed: self.seed,
+            shard: (!shard.is_whole()).then(|| shard.to_string()),
+            rows: self.rows.len(),
+            statuses,
+            inputs,
+            outcomes,
+        }
+    }
+
+    /// Writes `outcomes.csv` and `summary.json` into `folder` (created if needed).
+    pub fn write(&self, folder: &Path, shard: Shard) -> Result<Summary, MonteCarloError> {
+        std::fs::create_dir_all(folder).map_err(|e| io_error(folder, e))?;
+        let csv = folder.join("outcomes.csv");
+        std::fs::write(&csv, self.to_csv()).map_err(|e| io_error(&csv, e))?;
+        let summary = self.summary(shard);
+        let json = folder.join("summary.json");
+        let mut text = serde_json::to_string_pretty(&summary).map_err(|e| MonteCarloError::File { path: json.display().to_string(), message: e.to_string() })?;
+        text.push('\n');
+        std::fs::write(&json, text).map_err(|e| io_error(&json, e))?;
+        Ok(summary)
+    }
+
+    /// Reads a study folder's `outcomes.csv`, with the size and seed from its `summary.json`.
+    pub fn read(folder: &Path) -> Result<Self, MonteCarloError> {
+        let json_path = folder.join("summary.json");
+        let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json_path).map_err(|e| io_error(&json_path, e))?)
+            .map_err(|e| MonteCarloError::File { path: json_path.display().to_string(), message: e.to_string() })?;
+        let number = |key: &str| {
+            json.get(key).and_then(serde_json::Value::as_u64).ok_or_else(|| MonteCarloError::File { path: json_path.display().to_string(), message: format!("no `{key}`") })
+        };
+        let (samples, seed) = (number("samples")?, number("seed")?);
+        let csv_path = folder.join("outcomes.csv");
+        let text = std::fs::read_to_string(&csv_path).map_err(|e| io_error(&csv_path, e))?;
+        Self::from_csv(&text, samples, seed, &csv_path.display().to_string())
+    }
+
+    /// Combines shard tables of one study: same columns, size and seed, every sample exactly
+    /// once; rows sorted by sample index.
+    pub fn merge(parts: Vec<OutcomeTable>) -> Result<Self, MonteCarloError> {
+        let mut parts = parts.into_iter();
+        let mut merged = parts.next().ok_or_else(|| MonteCarloError::Merge("no folders given".into()))?;
+        for part in parts {
+            if (part.samples, part.seed, &part.input_names, &part.outcome_names) != (merged.samples, merged.seed, &merged.input_names, &merged.outcome_names) {
+                return Err(MonteCarloError::Merge(format!(
+                    "the tables are not from the same study (samples {} vs {}, seed {} vs {}, or different columns)",
+                    part.samples, merged.samples, part.seed, merged.seed
+                )));
+            }
+            merged.rows.extend(part.rows);
+        }
+        merged.rows.sort_by_key(|r| r.index);
+        for (expected, row) in merged.rows.iter().enumerate() {
+            if row.index != expected as u64 {
+                let what = if row.index < expected as u64 { "twice" } else { "missing" };
+                let sample = if what == "twice" { row.index } else { expected as u64 };
+                return Err(MonteCarloError::Merge(format!("sample {sample} is {what} (give every shard of the study exactly once)")));
+            }
+        }
+        if merged.rows.len() as u64 != merged.samples {
+            return Err(MonteCarloError::Merge(format!("samples {}..{} are missing (give every shard)", merged.rows.len(), merged.samples)));
+        }
+        Ok(merged)
+    }
+}
+
+fn io_error(path: &Path, error: std::io::Error) -> MonteCarloError {
+    MonteCarloError::File { path: path.display().to_string(), message: error.to_string() }
+}
+
+/// The statistics as an aligned text table.
+pub fn summary_table(summary: &Summary) -> String {
+    let mut out = String::new();
+    let columns = ["count", "mean", "std", "min", "p1", "p5", "p50", "p95", "p99", "max"];
+    let width = summary.outcomes.iter().chain(&summary.inputs).map(|n| n.name.len()).max().unwrap_or(8).max(8);
+    let _ = write!(out, "{:<width$}", "");
+    for c in columns {
+        let _ = write!(out, " {c:>11}");
+    }
+    out.push('\n');
+    for (title, rows) in [("inputs", &summary.inputs), ("outcomes", &summary.outcomes)] {
+        let _ = writeln!(out, "{title}:");
+        for named in rows {
+            let s = &named.statistics;
+            let _ = write!(out, "{:<width$} {:>11}", named.name, s.count);
+            for value in [s.mean, s.std, s.min, s.p1, s.p5, s.p50, s.p95, s.p99, s.max] {
+                let _ = write!(out, " {:>11}", value.map_or_else(|| "-".to_string(), short));
+            }
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// A number in at most 11 characters with 5 significant digits.
+fn short(value: f64) -> String {
+    let magnitude = value.abs();
+    if magnitude != 0.0 && !(1e-3..1e6).contains(&magnitude) { format!("{value:.4e}") } else { format!("{:.*}", decimals(magnitude), value) }
+}
+
+fn decimals(magnitude: f64) -> usize {
+    if magnitude == 0.0 { 1 } else { (4 - magnitude.log10().floor() as i64).clamp(0, 7) as usize }
+}
