@@ -87,7 +87,8 @@ pub fn advance(
     if !next.is_finite() {
         return stop(health, FlightStatus::Diverged, end_time_s);
     }
-    let mach = mach_of(&next);
+    let geopotential_m = environment::geopotential_from_geometric_m(next.altitude_m);
+    let mach = next.airspeed_mps / speed_of_sound_at(geopotential_m);
     if !(mach < MACH_LIMIT) {
         *state = next;
         return stop(health, FlightStatus::LimitExceeded, end_time_s);
@@ -100,7 +101,7 @@ pub fn advance(
         return stop(health, FlightStatus::Landed, time_s + contact_fraction * dt_s);
     }
     *state = next;
-    let warnings = warnings_of(state, mach);
+    let warnings = warnings_of(state, geopotential_m, mach);
     change.new_warnings = warnings & !health.warnings;
     health.warnings |= warnings;
     change
@@ -127,11 +128,11 @@ fn speed_of_sound_at(geopotential_m: f64) -> f64 {
     (environment::GAMMA_AIR * environment::R_AIR * temperature).sqrt()
 }
 
-/// Warning bits that apply to a state.
+/// Warning bits that apply to a state at geopotential altitude H and Mach M.
 #[inline]
-pub fn warnings_of(state: &State, mach: f64) -> u8 {
+pub fn warnings_of(state: &State, geopotential_m: f64, mach: f64) -> u8 {
     let mut bits = 0;
-    if environment::geopotential_from_geometric_m(state.altitude_m) > MAX_GEOPOTENTIAL_M {
+    if geopotential_m > MAX_GEOPOTENTIAL_M {
         bits |= warning::ABOVE_CEILING;
     }
     if mach > MACH_WARNING {

@@ -8,7 +8,7 @@ use bevy_ecs::prelude::*;
 
 use crate::integrator::Integrator;
 use crate::model::airspeed::Airspeeds;
-use crate::model::environment::{Atmosphere, EnvironmentOutputs, P0_PA, T0_K};
+use crate::model::environment::{self, Atmosphere, EnvironmentOutputs};
 use crate::model::propulsion::PropulsionOutputs;
 use crate::model::{Controls, FlightModel, State};
 use crate::step::{FlightStatus, Health};
@@ -83,10 +83,10 @@ impl EnvironmentOut {
         }
     }
 
-    /// The full block outputs, δ = P/P0, θ = T/T0, σ = δ/θ recomputed exactly as the model does.
+    /// The full block outputs, δ = P/P0, θ = T/T0, σ = ρ/ρ0 recomputed exactly as the model does.
     pub fn to_outputs(&self) -> EnvironmentOutputs {
-        let delta_rel = self.pressure_pa / P0_PA;
-        let theta_rel = self.temperature_k / T0_K;
+        let delta_rel = environment::relative_pressure(self.pressure_pa);
+        let theta_rel = environment::relative_temperature(self.temperature_k);
         EnvironmentOutputs {
             atmosphere: Atmosphere {
                 geopotential_altitude_m: self.geopotential_altitude_m,
@@ -96,7 +96,7 @@ impl EnvironmentOut {
                 speed_of_sound_mps: self.speed_of_sound_mps,
                 delta_rel,
                 theta_rel,
-                sigma_rel: delta_rel / theta_rel,
+                sigma_rel: environment::relative_density(self.density_kgpm3),
             },
             gravity_mps2: self.gravity_mps2,
         }

@@ -33,6 +33,7 @@ const LAPSE_OVER_T0_PER_M: f64 = LAPSE_K_PER_M / T0_K;
 /// 1/T0 and 1/P0, so θ and δ are multiplies in the hot path.
 const INVERSE_T0: f64 = 1.0 / T0_K;
 const INVERSE_P0: f64 = 1.0 / P0_PA;
+const INVERSE_RHO0: f64 = R_AIR * T0_K / P0_PA;
 /// Upper limit of the model (eq 1.10 is defined to H = 20 km), geopotential m.
 pub const MAX_GEOPOTENTIAL_M: f64 = 20_000.0;
 /// Sea-level density derived as P0/(R T0) = 1.225 000 02 kg/m³ (Table 1.1 rounds to 1.225).
@@ -137,7 +138,7 @@ pub fn temperature_k(geopotential_m: f64) -> f64 {
 
 /// Eq 1.14: ISA pressure at geopotential H, Pa. Troposphere (H ≤ 11 km):
 /// P0 (T/T0)^(−g0/(R L01)); stratosphere: P1 exp[−g0 (H − 11 000)/(R T1)].
-#[inline]
+#[inline(always)]
 pub fn pressure_pa(geopotential_m: f64, tropopause: TropopausePressure) -> f64 {
     if geopotential_m <= TROPOPAUSE_M {
         let theta = 1.0 + LAPSE_OVER_T0_PER_M * geopotential_m;
@@ -159,13 +160,13 @@ pub fn derived_tropopause_pressure_pa() -> f64 {
 
 /// Eqs 1.10–1.17 at a geopotential altitude. The caller guarantees 0 ≤ H ≤ 20 km; outside,
 /// the formulas are evaluated as they stand (the engine flags validity separately).
-#[inline]
+#[inline(always)]
 pub fn atmosphere_at_geopotential(geopotential_m: f64, tropopause: TropopausePressure) -> Atmosphere {
     let temperature_k = temperature_k(geopotential_m);
     let pressure_pa = pressure_pa(geopotential_m, tropopause);
     let density_kgpm3 = pressure_pa / (R_AIR * temperature_k);
-    let theta_rel = temperature_k * INVERSE_T0;
-    let delta_rel = pressure_pa * INVERSE_P0;
+    let theta_rel = relative_temperature(temperature_k);
+    let delta_rel = relative_pressure(pressure_pa);
     Atmosphere {
         geopotential_altitude_m: geopotential_m,
         temperature_k,
@@ -174,13 +175,31 @@ pub fn atmosphere_at_geopotential(geopotential_m: f64, tropopause: TropopausePre
         speed_of_sound_mps: (GAMMA_AIR * R_AIR * temperature_k).sqrt(),
         delta_rel,
         theta_rel,
-        sigma_rel: delta_rel / theta_rel,
+        sigma_rel: relative_density(density_kgpm3),
     }
+}
+
+/// Eq 1.16: θ = T/T0 (a multiply by 1/T0).
+#[inline(always)]
+pub fn relative_temperature(temperature_k: f64) -> f64 {
+    temperature_k * INVERSE_T0
+}
+
+/// Eq 1.16: δ = P/P0 (a multiply by 1/P0).
+#[inline(always)]
+pub fn relative_pressure(pressure_pa: f64) -> f64 {
+    pressure_pa * INVERSE_P0
+}
+
+/// Eq 1.17: σ = ρ/ρ0, equal to δ/θ with ρ0 = P0/(R T0); a multiply, not a divide.
+#[inline(always)]
+pub fn relative_density(density_kgpm3: f64) -> f64 {
+    density_kgpm3 * INVERSE_RHO0
 }
 
 /// The Flight Environment block: geometric altitude h (the state) → atmosphere and g.
 /// SPEC_NOTES §4 step 1.
-#[inline]
+#[inline(always)]
 pub fn evaluate(geometric_m: f64, options: &EnvironmentOptions) -> EnvironmentOutputs {
     let geopotential_m = geopotential_from_geometric_m(geometric_m);
     EnvironmentOutputs {

@@ -77,12 +77,12 @@ impl FlightModel {
             environment: aircraft.options.environment,
             engine: aircraft.engine,
             aero: AeroConstants::new(aircraft),
-            motion: MotionConstants {
-                mass_kg: aircraft.mass_kg,
-                roll_inertia_kgm2: aircraft.roll_inertia_kgm2,
-                pitch_inertia_kgm2: aircraft.pitch_inertia_kgm2,
-                bank_kinematics: aircraft.options.bank_kinematics,
-            },
+            motion: MotionConstants::new(
+                aircraft.mass_kg,
+                aircraft.roll_inertia_kgm2,
+                aircraft.pitch_inertia_kgm2,
+                aircraft.options.bank_kinematics,
+            ),
         })
     }
 
@@ -101,7 +101,7 @@ impl FlightModel {
         self.physics_with_trig(x, &self.prepare(u), &FlightPathTrig::new(x))
     }
 
-    #[inline]
+    #[inline(always)]
     fn physics_with_trig(&self, x: &State, u: &PreparedControls, trig: &FlightPathTrig) -> Physics {
         let environment = self.environment_block(x);
         let (aero, alpha_dot_radps) = self.aerodynamics_block(x, u, &environment, trig);
@@ -123,7 +123,7 @@ impl FlightModel {
     }
 
     /// Flight Environment block, SPEC_NOTES §4 steps 1–2: atmosphere, g, Q and M_N at x.
-    #[inline]
+    #[inline(always)]
     pub fn environment_block(&self, x: &State) -> FlightEnvironment {
         let outputs = environment::evaluate(x.altitude_m, &self.environment);
         let atmosphere = &outputs.atmosphere;
@@ -136,7 +136,7 @@ impl FlightModel {
     }
 
     /// Propulsion block physics, SPEC_NOTES §4 step 13: N and fuel flow of all engines.
-    #[inline]
+    #[inline(always)]
     pub fn propulsion_block(&self, x: &State, environment: &FlightEnvironment) -> PropulsionOutputs {
         let atmosphere = &environment.outputs.atmosphere;
         let inputs = PropulsionInputs {
@@ -151,7 +151,7 @@ impl FlightModel {
 
     /// Aerodynamics block, SPEC_NOTES §4 steps 3–12, with the α̇ loop of step 9 solved in
     /// closed form. Returns the forces and moments and α̇.
-    #[inline]
+    #[inline(always)]
     pub fn aerodynamics_block(
         &self,
         x: &State,
@@ -159,11 +159,10 @@ impl FlightModel {
         environment: &FlightEnvironment,
         trig: &FlightPathTrig,
     ) -> (AeroOutputs, f64) {
-        let airspeed = x.airspeed_mps;
         let inputs = AeroInputs {
             dynamic_pressure_pa: environment.dynamic_pressure_pa,
             mach: environment.mach,
-            true_airspeed_mps: airspeed,
+            true_airspeed_mps: x.airspeed_mps,
             alpha_rad: x.alpha_rad,
             roll_rate_radps: x.roll_rate_radps,
             pitch_rate_radps: x.pitch_rate_radps,
@@ -174,9 +173,9 @@ impl FlightModel {
             x.pitch_rate_radps,
             lift.lift_no_lag_n,
             lift.lift_per_alpha_dot,
-            self.motion.mass_kg * airspeed,
+            self.motion.mass_kg,
             environment.outputs.gravity_mps2,
-            airspeed,
+            lift.inverse_airspeed,
             trig,
         );
         (aero::forces(&self.aero, &inputs, &lift, alpha_dot_radps), alpha_dot_radps)
@@ -195,7 +194,7 @@ impl FlightModel {
     }
 
     /// [`Self::evaluate`] with the controls already prepared (the integrator's stages).
-    #[inline]
+    #[inline(always)]
     pub fn evaluate_prepared(&self, x: &State, u: &PreparedControls) -> Evaluation {
         let trig = FlightPathTrig::new(x);
         let physics = self.physics_with_trig(x, u, &trig);
@@ -210,7 +209,7 @@ impl FlightModel {
     }
 
     /// ẋ = f(x, u) with the controls already prepared.
-    #[inline]
+    #[inline(always)]
     pub fn derivative_prepared(&self, x: &State, u: &PreparedControls) -> State {
         self.evaluate_prepared(x, u).derivative
     }

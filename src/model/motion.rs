@@ -52,7 +52,8 @@ impl Interface {
     }
 }
 
-/// Mass properties and kinematic options of the Motion block.
+/// Mass properties and kinematic options of the Motion block. Built by [`MotionConstants::new`]
+/// so the reciprocals the step multiplies by always match m, J1 and J2.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotionConstants {
     /// m, kg.
@@ -62,6 +63,23 @@ pub struct MotionConstants {
     /// J2, kg·m².
     pub pitch_inertia_kgm2: f64,
     pub bank_kinematics: BankKinematics,
+    inverse_mass: f64,
+    inverse_roll_inertia: f64,
+    inverse_pitch_inertia: f64,
+}
+
+impl MotionConstants {
+    pub fn new(mass_kg: f64, roll_inertia_kgm2: f64, pitch_inertia_kgm2: f64, bank_kinematics: BankKinematics) -> Self {
+        MotionConstants {
+            mass_kg,
+            roll_inertia_kgm2,
+            pitch_inertia_kgm2,
+            bank_kinematics,
+            inverse_mass: 1.0 / mass_kg,
+            inverse_roll_inertia: 1.0 / roll_inertia_kgm2,
+            inverse_pitch_inertia: 1.0 / pitch_inertia_kgm2,
+        }
+    }
 }
 
 /// sin and cos of the three flight-path angles, computed once per evaluation.
@@ -76,7 +94,7 @@ pub struct FlightPathTrig {
 }
 
 impl FlightPathTrig {
-    #[inline]
+    #[inline(always)]
     pub fn new(state: &State) -> Self {
         let (sin_bank, cos_bank) = maths::sin_cos(state.bank_rad);
         let (sin_path, cos_path) = maths::sin_cos(state.flight_path_rad);
@@ -88,19 +106,19 @@ impl FlightPathTrig {
 /// SPEC_NOTES §4 step 9, the α̇ loop in closed form. With L = L0 + L_α̇ α̇,
 /// α̇ = q − γ̇ (eq 1.8) and γ̇ = L/(mV) − g cγ1 cγ2/V (eqs 1.6–1.7):
 /// α̇ = [q − L0/(mV) + g cγ1 cγ2/V] / [1 + L_α̇/(mV)], rad/s.
-#[inline]
+#[inline(always)]
 pub fn alpha_dot_closed_form(
     pitch_rate_radps: f64,
     lift_no_lag_n: f64,
     lift_per_alpha_dot: f64,
-    mass_airspeed: f64,
+    mass_kg: f64,
     gravity_mps2: f64,
-    airspeed_mps: f64,
+    inverse_airspeed: f64,
     trig: &FlightPathTrig,
 ) -> f64 {
-    let inverse_mass_airspeed = 1.0 / mass_airspeed;
+    let inverse_mass_airspeed = inverse_airspeed / mass_kg;
     let numerator =
-        pitch_rate_radps - lift_no_lag_n * inverse_mass_airspeed + gravity_mps2 * trig.cos_bank * trig.cos_path / airspeed_mps;
+        pitch_rate_radps - lift_no_lag_n * inverse_mass_airspeed + gravity_mps2 * trig.cos_bank * trig.cos_path * inverse_airspeed;
     numerator / (1.0 + lift_per_alpha_dot * inverse_mass_airspeed)
 }
 
@@ -111,7 +129,7 @@ pub fn pitch_plane_path_rate(path_rate: f64, heading_rate: f64, trig: &FlightPat
 }
 
 /// The dynamics H (eq 1.81): ẋ from v and x. Eqs 1.7–1.9 (1.9 corrected) and 1.37.
-#[inline]
+#[inline(always)]
 pub fn state_derivative(
     constants: &MotionConstants,
     engine: &EngineDefinition,
@@ -120,7 +138,7 @@ pub fn state_derivative(
     trig: &FlightPathTrig,
 ) -> State {
     let airspeed = x.airspeed_mps;
-    let inverse_mass = 1.0 / constants.mass_kg;
+    let inverse_mass = constants.inverse_mass;
     let inverse_airspeed = 1.0 / airspeed;
     let g = v.gravity_mps2;
     // Eq 1.7.
@@ -141,8 +159,8 @@ pub fn state_derivative(
         bank_rad: bank_rate,
         flight_path_rad: path_rate,
         heading_rad: heading_rate,
-        roll_rate_radps: v.rolling_moment_nm / constants.roll_inertia_kgm2,
-        pitch_rate_radps: v.pitching_moment_nm / constants.pitch_inertia_kgm2,
+        roll_rate_radps: v.rolling_moment_nm * constants.inverse_roll_inertia,
+        pitch_rate_radps: v.pitching_moment_nm * constants.inverse_pitch_inertia,
         alpha_rad: alpha_rate,
         east_m: ground_speed * trig.sin_heading,
         north_m: ground_speed * trig.cos_heading,

@@ -163,7 +163,7 @@ pub struct PropulsionOutputs {
 }
 
 /// Propulsion physics: nett thrust and fuel flow of all engines (SPEC_NOTES §4 step 13).
-#[inline]
+#[inline(always)]
 pub fn evaluate(inputs: &PropulsionInputs, engine: &EngineDefinition) -> PropulsionOutputs {
     let count = f64::from(engine.count);
     match engine.thrust_model {

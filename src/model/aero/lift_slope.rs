@@ -41,7 +41,7 @@ impl SlopeConstants {
     }
 
     /// Eq 1.41 at Mach M, per rad: identical to [`wing_lift_slope_per_rad`].
-    #[inline]
+    #[inline(always)]
     pub fn slope_per_rad(&self, mach: f64) -> f64 {
         self.two_pi_aspect / (2.0 + (4.0 + self.aspect_over_kappa_squared * (1.0 - mach * mach)).sqrt())
     }

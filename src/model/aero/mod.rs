@@ -35,6 +35,8 @@ pub struct AeroConstants {
     pub tail_slope: lift_slope::SlopeConstants,
     /// 1/(πe A_W), the induced-drag factor of eq 1.43.
     pub induced_drag_factor: f64,
+    /// S_T/S_W.
+    pub tail_to_wing_area: f64,
     /// l_W, m.
     pub wing_ahead_of_cg_m: f64,
     /// l_T, m.
@@ -111,6 +113,7 @@ impl AeroConstants {
             wing_slope: lift_slope::SlopeConstants::new(wing_aspect_ratio, wing_slope_ratio),
             tail_slope: lift_slope::SlopeConstants::new(aircraft.tail.aspect_ratio(), tail_slope_ratio),
             induced_drag_factor: 1.0 / (aircraft.drag.pi_e * wing_aspect_ratio),
+            tail_to_wing_area: aircraft.tail.area_m2 / wing.area_m2,
             wing_ahead_of_cg_m: layout.wing_ahead_of_cg_m,
             tail_behind_cg_m,
             lag_length_m: match options.downwash_lag {
@@ -222,10 +225,12 @@ pub struct LiftBeforeLag {
     pub lift_no_lag_n: f64,
     /// L_α̇ = Q S_T C_LT,α̇, N per rad/s.
     pub lift_per_alpha_dot: f64,
+    /// 1/V, 1/(m/s), shared with phase 2.
+    pub inverse_airspeed: f64,
 }
 
 /// Aerodynamics phase 1: SPEC_NOTES §4 steps 3–8.
-#[inline]
+#[inline(always)]
 pub fn lift_before_lag(constants: &AeroConstants, inputs: &AeroInputs) -> LiftBeforeLag {
     let c = constants;
     let mach = inputs.mach;
@@ -254,6 +259,7 @@ pub fn lift_before_lag(constants: &AeroConstants, inputs: &AeroInputs) -> LiftBe
         tail_lift_per_alpha_dot,
         lift_no_lag_n: qbar * (c.wing_area_m2 * wing_lift_coefficient + c.tail_area_m2 * tail_lift_coefficient_no_lag),
         lift_per_alpha_dot: qbar * c.tail_area_m2 * tail_lift_per_alpha_dot,
+        inverse_airspeed,
     }
 }
 
@@ -277,7 +283,7 @@ pub struct AeroOutputs {
 }
 
 /// Aerodynamics phase 2 (SPEC_NOTES §4 steps 9–12): forces and moments with the loop's α̇.
-#[inline]
+#[inline(always)]
 pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeLag, alpha_dot_radps: f64) -> AeroOutputs {
     let c = constants;
     let qbar = inputs.dynamic_pressure_pa;
@@ -285,7 +291,8 @@ pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeL
     // Eq 1.46.
     let lift_n = qbar * (c.wing_area_m2 * lift.wing_lift_coefficient + c.tail_area_m2 * tail_lift_coefficient);
     let wing_force_per_coefficient = qbar * c.wing_area_m2;
-    let lift_coefficient = lift_n / wing_force_per_coefficient;
+    // C_L = L/(Q S_W) = C_LW + (S_T/S_W) C_LT, without the division.
+    let lift_coefficient = lift.wing_lift_coefficient + c.tail_to_wing_area * tail_lift_coefficient;
     let polar_lift = match c.drag_lift {
         DragLift::Total => lift_coefficient,
         DragLift::Wing => lift.wing_lift_coefficient,
@@ -302,7 +309,7 @@ pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeL
             - c.tail_area_m2 * c.tail_behind_cg_m * tail_lift_coefficient
             + c.wing_area_m2 * c.wing_chord_m * lift.flap_moment_coefficient);
     // Eqs 1.61–1.63 (corrected) and 1.72: roll damping and aileron.
-    let reduced_roll_rate = c.wing_span_m * inputs.roll_rate_radps / (2.0 * inputs.true_airspeed_mps);
+    let reduced_roll_rate = 0.5 * c.wing_span_m * inputs.roll_rate_radps * lift.inverse_airspeed;
     // Eq 1.72 (corrected): ΔC_K = −a_W α_δ δ_A [I1(η_O) − I1(η_I)].
     let roll_coefficient = lift_distribution::roll_damping_coefficient(lift.wing_slope_per_rad, reduced_roll_rate, c.second_moment)
         - lift.wing_slope_per_rad * inputs.controls.aileron_roll_per_slope;
