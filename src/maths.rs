@@ -27,6 +27,13 @@ pub fn ln(x: f64) -> f64 {
     x.ln()
 }
 
+/// xʸ for x > 0, as exp(y ln x): within a few ulp of `powf` for the model's arguments
+/// (bases near 1, small exponents) at about half its cost.
+#[inline(always)]
+pub fn pow_positive(x: f64, y: f64) -> f64 {
+    exp(y * ln(x))
+}
+
 /// Largest |x| reduced here; beyond, the two-constant reduction loses accuracy.
 const REDUCTION_LIMIT: f64 = 823_549.6;
 /// 2/π.

@@ -4,6 +4,7 @@
 //! Subsonic only (eq 1.78 is the isentropic pitot relation); callers keep M < 1.
 
 use super::environment::{Atmosphere, GAMMA_AIR, P0_PA, R_AIR, T0_K};
+use crate::maths::pow_positive;
 
 /// γ/(γ − 1) = 3.5 for air.
 const GAMMA_OVER_GM1: f64 = GAMMA_AIR / (GAMMA_AIR - 1.0);
@@ -25,7 +26,7 @@ pub fn stagnation_temperature_ratio(mach: f64) -> f64 {
 /// Eq 1.78: stagnation (pitot) pressure ratio P′/P = (1 + (γ−1)/2 M²)^(γ/(γ−1)), subsonic.
 #[inline]
 pub fn stagnation_pressure_ratio(mach: f64) -> f64 {
-    stagnation_temperature_ratio(mach).powf(GAMMA_OVER_GM1)
+    pow_positive(stagnation_temperature_ratio(mach), GAMMA_OVER_GM1)
 }
 
 /// Eq 1.77: impact pressure Q_c = P′ − P, Pa.
@@ -39,7 +40,7 @@ pub fn impact_pressure_pa(mach: f64, static_pressure_pa: f64) -> f64 {
 /// At sea level this returns V exactly; at Q_c = 0 it returns 0.
 #[inline]
 pub fn calibrated_airspeed_from_impact_pressure_mps(impact_pressure_pa: f64) -> f64 {
-    let bracket = (impact_pressure_pa / P0_PA + 1.0).powf(1.0 / GAMMA_OVER_GM1) - 1.0;
+    let bracket = pow_positive(impact_pressure_pa / P0_PA + 1.0, 1.0 / GAMMA_OVER_GM1) - 1.0;
     (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K * bracket).sqrt()
 }
 
@@ -98,13 +99,13 @@ pub enum SpeedSpec {
 #[inline]
 pub fn impact_pressure_from_calibrated_pa(calibrated_airspeed_mps: f64) -> f64 {
     let bracket = calibrated_airspeed_mps * calibrated_airspeed_mps / (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K);
-    P0_PA * ((1.0 + bracket).powf(GAMMA_OVER_GM1) - 1.0)
+    P0_PA * (pow_positive(1.0 + bracket, GAMMA_OVER_GM1) - 1.0)
 }
 
 /// Inverse of eqs 1.77–1.78: Mach number from impact pressure and static pressure.
 #[inline]
 pub fn mach_from_impact_pressure(impact_pressure_pa: f64, static_pressure_pa: f64) -> f64 {
-    let ratio = (impact_pressure_pa / static_pressure_pa + 1.0).powf(1.0 / GAMMA_OVER_GM1);
+    let ratio = pow_positive(impact_pressure_pa / static_pressure_pa + 1.0, 1.0 / GAMMA_OVER_GM1);
     ((ratio - 1.0) / HALF_GM1).sqrt()
 }
 

@@ -1,6 +1,8 @@
 //! The "better" engine of the chapter: Bartel–Young maximum-thrust lapse (eqs 1.32–1.34)
 //! and Howe's TSFC (eq 1.35).
 
+use crate::maths::pow_positive;
+
 /// Which form of eq 1.33 to use (SPEC_NOTES §0 #7).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -68,9 +70,9 @@ pub fn howe_base_tsfc_mg_per_ns(bypass_ratio: f64) -> f64 {
 pub fn howe_tsfc_mg_per_ns(bypass_ratio: f64, mach: f64, sigma_rel: f64) -> f64 {
     let bpr = bypass_ratio;
     howe_base_tsfc_mg_per_ns(bpr)
-        * (1.0 - 0.15 * bpr.powf(0.65))
+        * (1.0 - 0.15 * pow_positive(bpr, 0.65))
         * (1.0 + 0.28 * (1.0 + 0.063 * bpr * bpr) * mach)
-        * sigma_rel.powf(0.08)
+        * pow_positive(sigma_rel, 0.08)
 }
 
 /// Eq 1.35 in SI: kg/(N·s).
