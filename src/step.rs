@@ -115,13 +115,7 @@ fn stop(health: &mut Health, status: FlightStatus, time_s: f64) -> StepChange {
     StepChange { status_changed: true, new_warnings: 0 }
 }
 
-/// Mach number of a state (eq 1.15 at the state's altitude).
-#[inline]
-pub fn mach_of(state: &State) -> f64 {
-    let geopotential = environment::geopotential_from_geometric_m(state.altitude_m);
-    state.airspeed_mps / speed_of_sound_at(geopotential)
-}
-
+/// Speed of sound at a geopotential altitude, m/s (eqs 1.10, 1.15).
 #[inline]
 fn speed_of_sound_at(geopotential_m: f64) -> f64 {
     let temperature = environment::temperature_k(geopotential_m);
