@@ -81,7 +81,7 @@ pub fn fuel_flow_ratio(speed: f64) -> f64 {
 #[inline]
 pub fn speed_demand(fuel_demand: f64) -> f64 {
     let f = fuel_demand.clamp(IDLE_FUEL_DEMAND, MAX_FUEL_DEMAND);
-    ((f + 0.06) / 0.6).min((f + 1.40) / 2.40)
+    ((f + 0.06) * (1.0 / 0.6)).min((f + 1.40) * (1.0 / 2.40))
 }
 
 /// Eq 1.37: dω/dt = sat_[−A, A]((ω_d − ω)/τ), 1/s.

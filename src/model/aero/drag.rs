@@ -40,6 +40,9 @@ pub fn control_drag_factor(chord_ratio: f64, span_fraction: f64) -> f64 {
 /// [`control_drag_factor`]. Even in δ.
 #[inline]
 pub fn control_drag_coefficient(drag_factor: f64, deflection_rad: f64) -> f64 {
+    if deflection_rad == 0.0 {
+        return 0.0; // the common case (surface neutral) without a libm call
+    }
     let s = deflection_rad.sin();
     drag_factor * s * s
 }
