@@ -24,10 +24,16 @@ pub fn wave_drag_coefficient_as_printed(mach: f64, critical_mach: f64) -> f64 {
     20.0 * (mach - critical_mach).powi(4)
 }
 
-/// Eq 1.43: induced drag C_Di = C_L² / (π e A), with the product πe given directly.
+/// Eq 1.43 factor 1/(π e A), with the product πe given directly (computed once per aircraft).
 #[inline]
-pub fn induced_drag_coefficient(lift_coefficient: f64, pi_e: f64, aspect_ratio: f64) -> f64 {
-    lift_coefficient * lift_coefficient / (pi_e * aspect_ratio)
+pub fn induced_drag_factor(pi_e: f64, aspect_ratio: f64) -> f64 {
+    1.0 / (pi_e * aspect_ratio)
+}
+
+/// Eq 1.43: induced drag C_Di = C_L² / (π e A), with the factor from [`induced_drag_factor`].
+#[inline(always)]
+pub fn induced_drag_coefficient(lift_coefficient: f64, induced_drag_factor: f64) -> f64 {
+    lift_coefficient * lift_coefficient * induced_drag_factor
 }
 
 /// Eq 1.68 factor 1.7 (c_F/c)^1.38 (S_F/S); multiply by sin²δ for ΔC_D.

@@ -112,7 +112,7 @@ impl AeroConstants {
             tail_slope_ratio,
             wing_slope: lift_slope::SlopeConstants::new(wing_aspect_ratio, wing_slope_ratio),
             tail_slope: lift_slope::SlopeConstants::new(aircraft.tail.aspect_ratio(), tail_slope_ratio),
-            induced_drag_factor: 1.0 / (aircraft.drag.pi_e * wing_aspect_ratio),
+            induced_drag_factor: drag::induced_drag_factor(aircraft.drag.pi_e, wing_aspect_ratio),
             tail_to_wing_area: aircraft.tail.area_m2 / wing.area_m2,
             wing_ahead_of_cg_m: layout.wing_ahead_of_cg_m,
             tail_behind_cg_m,
@@ -183,7 +183,7 @@ pub struct ControlTerms {
     pub tail_rad: f64,
     /// α_δ δ_F [I0(η_O) − I0(η_I)]: eq 1.72 flap lift per unit a_W.
     pub flap_lift_per_slope: f64,
-    /// α_δ δ_A [I1(η_O) − I1(η_I)]: eq 1.72 aileron roll per unit a_W (before the sign).
+    /// −α_δ δ_A [I1(η_O) − I1(η_I)]: eq 1.72 aileron ΔC_K per unit a_W.
     pub aileron_roll_per_slope: f64,
     /// ΔC_D of flaps plus ailerons (eq 1.68).
     pub control_drag_coefficient: f64,
@@ -199,7 +199,7 @@ impl ControlTerms {
         ControlTerms {
             tail_rad: limited(controls.tail_rad, c.tail_max_deflection_rad),
             flap_lift_per_slope: controls::flap_lift_increment(1.0, c.flap.effectiveness, flap_rad, c.flap.span_integral),
-            aileron_roll_per_slope: c.aileron.effectiveness * aileron_rad * c.aileron.span_integral,
+            aileron_roll_per_slope: controls::aileron_roll_increment(1.0, c.aileron.effectiveness, aileron_rad, c.aileron.span_integral),
             control_drag_coefficient: drag::control_drag_coefficient(c.flap.drag_factor, flap_rad)
                 + drag::control_drag_coefficient(c.aileron.drag_factor, aileron_rad),
         }
@@ -300,7 +300,7 @@ pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeL
     // Eqs 1.42–1.45 and 1.68 (flaps and ailerons).
     let critical_mach = drag::critical_mach(c.korn_factor, c.wing_thickness_ratio, polar_lift);
     let drag_coefficient = c.zero_lift_drag
-        + polar_lift * polar_lift * c.induced_drag_factor
+        + drag::induced_drag_coefficient(polar_lift, c.induced_drag_factor)
         + drag::wave_drag_coefficient(inputs.mach, critical_mach)
         + inputs.controls.control_drag_coefficient;
     // Eq 1.47 plus the flap moment of eq 1.74 (SPEC_NOTES §2.6 gap).
@@ -312,7 +312,7 @@ pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeL
     let reduced_roll_rate = 0.5 * c.wing_span_m * inputs.roll_rate_radps * lift.inverse_airspeed;
     // Eq 1.72 (corrected): ΔC_K = −a_W α_δ δ_A [I1(η_O) − I1(η_I)].
     let roll_coefficient = lift_distribution::roll_damping_coefficient(lift.wing_slope_per_rad, reduced_roll_rate, c.second_moment)
-        - lift.wing_slope_per_rad * inputs.controls.aileron_roll_per_slope;
+        + lift.wing_slope_per_rad * inputs.controls.aileron_roll_per_slope;
     AeroOutputs {
         lift_n,
         drag_n: wing_force_per_coefficient * drag_coefficient,
