@@ -1,5 +1,5 @@
 //! The plain hand-written loop: the fleet as four `Vec`s, stepped with the same kernel
-//! (`crate::step::advance`) and the same thread pool policy as the ECS engine, so the ECS
+//! (`crate::step::advance_all`) and the same thread pool policy as the ECS engine, so the ECS
 //! overhead is measured in the same run. Compiled into the library too (the `bench` command
 //! runs it beside the engine).
 
@@ -53,23 +53,25 @@ impl PlainFleet {
     pub fn step(&mut self) {
         let (models, method, dt) = (&self.models, self.integrator, self.dt_s);
         let time_s = self.step_index as f64 * dt;
-        let kernel = |(state, controls, model, health): (&mut State, &Controls, &u32, &mut Health)| {
-            step::advance(&models[*model as usize], method, dt, time_s, state, controls, health);
+        let run = |(states, controls, model_refs, health): (&mut [State], &[Controls], &[u32], &mut [Health])| {
+            let lanes = states.iter_mut().zip(controls).zip(model_refs).zip(health.iter_mut()).map(
+                |(((state, controls), model), health)| step::Lane { model: &models[*model as usize], state, controls, health },
+            );
+            step::advance_all(method, dt, time_s, lanes);
         };
+        let chunk = self.chunk_size;
         match &self.pool {
             Some(pool) => pool.install(|| {
-                (self.states.par_iter_mut(), self.controls.par_iter(), self.model_refs.par_iter(), self.health.par_iter_mut())
+                (
+                    self.states.par_chunks_mut(chunk),
+                    self.controls.par_chunks(chunk),
+                    self.model_refs.par_chunks(chunk),
+                    self.health.par_chunks_mut(chunk),
+                )
                     .into_par_iter()
-                    .with_min_len(self.chunk_size)
-                    .for_each(kernel)
+                    .for_each(run)
             }),
-            None => {
-                for (((state, controls), model), health) in
-                    self.states.iter_mut().zip(&self.controls).zip(&self.model_refs).zip(self.health.iter_mut())
-                {
-                    kernel((state, controls, model, health));
-                }
-            }
+            None => run((&mut self.states, &self.controls, &self.model_refs, &mut self.health)),
         }
         self.step_index += 1;
     }

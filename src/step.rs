@@ -3,10 +3,11 @@
 //! The kernel shared by the ECS motion system and the plain hand-written loop of the
 //! benchmarks, so the two measure the same work. No allocation, no I/O.
 
-use crate::integrator::Integrator;
+use crate::integrator::{self, Integrator};
+use crate::maths::lanes::{InstructionSet, LANES};
 use crate::model::environment::{self, MAX_GEOPOTENTIAL_M};
 use crate::model::propulsion::IDLE_SPEED;
-use crate::model::{Controls, FlightModel, State};
+use crate::model::{Controls, FlightModel, PreparedControls, State, StateTerms};
 
 /// Mach number above which the model's accuracy is questionable (chapter targets 0.85).
 pub const MACH_WARNING: f64 = 0.85;
@@ -82,6 +83,120 @@ pub fn advance(
         return StepChange::default();
     }
     let next = integrator.step(model, state, controls, dt_s);
+    finish(&next, Lane { model, state, controls, health }, dt_s, time_s)
+}
+
+/// One aircraft of a batch, by reference into the caller's storage.
+pub struct Lane<'a> {
+    pub model: &'a FlightModel,
+    pub state: &'a mut State,
+    pub controls: &'a Controls,
+    pub health: &'a mut Health,
+}
+
+/// Advances every flying aircraft of `lanes` by `dt_s`, [`LANES`] at a time through the
+/// vector kernel (the rest one by one through [`advance`]); returns how many changed
+/// status or warnings. Every aircraft gets exactly the bits [`advance`] would give it,
+/// whatever the batch it falls in and whatever the CPU's instruction set.
+pub fn advance_all<'a>(integrator: Integrator, dt_s: f64, time_s: f64, lanes: impl IntoIterator<Item = Lane<'a>>) -> usize {
+    advance_all_on(InstructionSet::detected(), integrator, dt_s, time_s, lanes)
+}
+
+/// [`advance_all`] on a given instruction set (one the CPU has: see
+/// [`InstructionSet::is_available`]; any other runs the baseline kernel).
+pub fn advance_all_on<'a>(
+    instruction_set: InstructionSet,
+    integrator: Integrator,
+    dt_s: f64,
+    time_s: f64,
+    lanes: impl IntoIterator<Item = Lane<'a>>,
+) -> usize {
+    let instruction_set = if instruction_set.is_available() { instruction_set } else { InstructionSet::Baseline };
+    let mut flying = lanes.into_iter().filter(|lane| lane.health.status == FlightStatus::Flying).fuse();
+    let mut changed = 0;
+    loop {
+        let batch: [Option<Lane<'a>>; LANES] = std::array::from_fn(|_| flying.next());
+        if batch.iter().any(Option::is_none) {
+            for Lane { model, state, controls, health } in batch.into_iter().flatten() {
+                changed += usize::from(advance(model, integrator, dt_s, time_s, state, controls, health).any());
+            }
+            return changed;
+        }
+        let mut batch = batch.map(|lane| lane.expect("checked: every lane is filled"));
+        changed += advance_batch(instruction_set, integrator, dt_s, time_s, &mut batch);
+    }
+}
+
+/// One full batch on the widest instruction set available (chosen once per process).
+fn advance_batch(set: InstructionSet, integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    match set {
+        // SAFETY: `InstructionSet::detected` returns these only when the CPU has them.
+        InstructionSet::Avx512 => return unsafe { advance_batch_avx512(integrator, dt_s, time_s, batch) },
+        InstructionSet::Avx2 => return unsafe { advance_batch_avx2(integrator, dt_s, time_s, batch) },
+        InstructionSet::Baseline => {}
+    }
+    let _ = set;
+    advance_batch_lanes(integrator, dt_s, time_s, batch)
+}
+
+/// The batch kernel compiled for AVX-512F (no FMA contraction: Rust never emits it).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx2")]
+fn advance_batch_avx512(integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
+    advance_batch_lanes(integrator, dt_s, time_s, batch)
+}
+
+/// The batch kernel compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn advance_batch_avx2(integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
+    advance_batch_lanes(integrator, dt_s, time_s, batch)
+}
+
+/// [`LANES`] flying aircraft through one step: every stage computes the batch's
+/// transcendental terms in lanes ([`StateTerms::for_lanes`]), then each aircraft's blocks.
+#[inline(always)]
+fn advance_batch_lanes(integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
+    let mut states = [State::default(); LANES];
+    let mut prepared = [PreparedControls::default(); LANES];
+    for lane in 0..LANES {
+        states[lane] = *batch[lane].state;
+        prepared[lane] = batch[lane].model.prepare(batch[lane].controls);
+    }
+    let models: [&FlightModel; LANES] = std::array::from_fn(|lane| batch[lane].model);
+    let next = integrator::step_lanes(integrator, &states, dt_s, &mut BatchRates { models: &models, prepared: &prepared });
+    let mut changed = 0;
+    for (lane, next) in batch.iter_mut().zip(&next) {
+        let lane = Lane { model: lane.model, state: &mut *lane.state, controls: lane.controls, health: &mut *lane.health };
+        changed += usize::from(finish(next, lane, dt_s, time_s).any());
+    }
+    changed
+}
+
+/// One stage of a batch: the terms in lanes, then each aircraft's blocks.
+struct BatchRates<'a> {
+    models: &'a [&'a FlightModel; LANES],
+    prepared: &'a [PreparedControls; LANES],
+}
+
+impl integrator::LaneRates<LANES> for BatchRates<'_> {
+    #[inline(always)]
+    fn rates(&mut self, stage: &[State; LANES]) -> [State; LANES] {
+        let terms = StateTerms::for_lanes(stage);
+        let mut rates = *stage;
+        for lane in 0..LANES {
+            rates[lane] = self.models[lane].derivative_with_terms(&stage[lane], &self.prepared[lane], &terms[lane]);
+        }
+        rates
+    }
+}
+
+/// Accepts `next` as the aircraft's state after the step, or stops it: diverged (non-finite),
+/// limit exceeded (Mach ≥ 1) or landed (interpolated to h = 0). Records new warnings.
+#[inline(always)]
+fn finish(next: &State, lane: Lane<'_>, dt_s: f64, time_s: f64) -> StepChange {
+    let Lane { state, health, .. } = lane;
     let end_time_s = time_s + dt_s;
     let mut change = StepChange::default();
     if !next.is_finite() {
@@ -90,17 +205,17 @@ pub fn advance(
     let geopotential_m = environment::geopotential_from_geometric_m(next.altitude_m);
     let mach = next.airspeed_mps / speed_of_sound_at(geopotential_m);
     if !(mach < MACH_LIMIT) {
-        *state = next;
+        *state = *next;
         return stop(health, FlightStatus::LimitExceeded, end_time_s);
     }
     if next.altitude_m <= 0.0 {
         let fraction = state.altitude_m / (state.altitude_m - next.altitude_m);
         let contact_fraction = if fraction.is_finite() { fraction.clamp(0.0, 1.0) } else { 1.0 };
-        *state = interpolate(state, &next, contact_fraction);
+        *state = interpolate(state, next, contact_fraction);
         state.altitude_m = 0.0;
         return stop(health, FlightStatus::Landed, time_s + contact_fraction * dt_s);
     }
-    *state = next;
+    *state = *next;
     let warnings = warnings_of(state, geopotential_m, mach);
     change.new_warnings = warnings & !health.warnings;
     health.warnings |= warnings;

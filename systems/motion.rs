@@ -1,6 +1,7 @@
 //! Motion set: the fused integrator. One pass over contiguous component slices per step; every
-//! RK4 stage of every aircraft calls the same model blocks in the same order
-//! (`crate::step::advance`).
+//! RK4 stage of every aircraft calls the same model blocks in the same order, eight aircraft
+//! at a time so that the stages' transcendental functions run in vector lanes
+//! (`crate::step::advance_all`).
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
@@ -54,22 +55,28 @@ impl StepContext<'_> {
         aircraft: &[Aircraft],
         statuses: &mut [Status],
     ) -> usize {
-        let kernel = |(state, control, aircraft, status): (&mut FlightState, &ControlInputs, &Aircraft, &mut Status)| {
-            let model = &self.models[aircraft.model.0 as usize];
-            let time_s = self.clock.time_s();
-            let change =
-                step::advance(model, self.clock.integrator, self.clock.dt_s, time_s, &mut state.0, &control.0, &mut status.health);
-            usize::from(change.any())
-        };
+        let chunk = workers.chunk_size;
         match &workers.pool {
             Some(pool) if states.len() >= workers.parallel_threshold => pool.install(|| {
-                (states.par_iter_mut(), controls.par_iter(), aircraft.par_iter(), statuses.par_iter_mut())
+                (states.par_chunks_mut(chunk), controls.par_chunks(chunk), aircraft.par_chunks(chunk), statuses.par_chunks_mut(chunk))
                     .into_par_iter()
-                    .with_min_len(workers.chunk_size)
-                    .map(kernel)
+                    .map(|(states, controls, aircraft, statuses)| self.slice(states, controls, aircraft, statuses))
                     .sum()
             }),
-            _ => states.iter_mut().zip(controls).zip(aircraft).zip(statuses.iter_mut()).map(|(((s, c), r), h)| kernel((s, c, r, h))).sum(),
+            _ => self.slice(states, controls, aircraft, statuses),
         }
+    }
+
+    /// Steps one contiguous run of aircraft through the batch kernel.
+    fn slice(&self, states: &mut [FlightState], controls: &[ControlInputs], aircraft: &[Aircraft], statuses: &mut [Status]) -> usize {
+        let lanes = states.iter_mut().zip(controls).zip(aircraft).zip(statuses.iter_mut()).map(|(((state, control), aircraft), status)| {
+            step::Lane {
+                model: &self.models[aircraft.model.0 as usize],
+                state: &mut state.0,
+                controls: &control.0,
+                health: &mut status.health,
+            }
+        });
+        step::advance_all(self.clock.integrator, self.clock.dt_s, self.clock.time_s(), lanes)
     }
 }

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use super::CliError;
 use crate::integrator::Integrator;
+use crate::maths::lanes::InstructionSet;
 use crate::model::airspeed::SpeedSpec;
 use crate::model::{AircraftDefinition, Controls, FlightModel, State};
 use crate::plain_loop::{PlainFleet, dispersed_cruise};
@@ -120,6 +121,7 @@ fn report(args: &BenchArgs, ecs: &Timing, plain: Option<&Timing>) {
             "threads": args.threads,
             "integrator": format!("{:?}", args.integrator).to_lowercase(),
             "dt_s": args.dt,
+            "instruction_set": InstructionSet::detected().name(),
             "aircraft_steps_per_s": ecs.aircraft_steps_per_s,
             "ns_per_aircraft_step": 1e9 / ecs.aircraft_steps_per_s,
             "bytes_per_aircraft": ecs.bytes_per_aircraft,
@@ -131,8 +133,13 @@ fn report(args: &BenchArgs, ecs: &Timing, plain: Option<&Timing>) {
         return;
     }
     println!(
-        "{} aircraft × {} steps, {} thread(s), {:?}, dt {} s",
-        args.aircraft, args.steps, args.threads, args.integrator, args.dt
+        "{} aircraft × {} steps, {} thread(s), {:?}, dt {} s, {} kernel",
+        args.aircraft,
+        args.steps,
+        args.threads,
+        args.integrator,
+        args.dt,
+        InstructionSet::detected().name()
     );
     println!(
         "ECS engine : {:>7.2} M aircraft-steps/s  {:>7.1} ns/aircraft-step  {:>6.0} bytes/aircraft",

@@ -5,7 +5,7 @@
 //! The state integrates *geometric* altitude h (eq 1.9); every atmosphere call converts it
 //! to *geopotential* H first (eq 1.12, SPEC_NOTES §0 #11).
 
-use crate::maths;
+use crate::maths::{self, lanes::LANES};
 
 /// Table 1.1: ISA nominal Earth radius for the geopotential conversion, m.
 /// (This is the ISA's 6 356 766 m, not the mean radius the text mentions.)
@@ -136,20 +136,81 @@ pub fn temperature_k(geopotential_m: f64) -> f64 {
     (T0_K + LAPSE_K_PER_M * geopotential_m).max(T1_K)
 }
 
-/// Eq 1.14: ISA pressure at geopotential H, Pa. Troposphere (H ≤ 11 km):
-/// P0 (T/T0)^(−g0/(R L01)); stratosphere: P1 exp[−g0 (H − 11 000)/(R T1)].
+/// Eq 1.14's transcendental factor at geopotential H: θ^5.2559 in the troposphere
+/// (H ≤ 11 km, as exp(5.2559 ln θ): the same value to a few ulp at half the cost of powf),
+/// exp[−g0 (H − 11 000)/(R T1)] in the stratosphere. P = P0·factor, respectively P1·factor.
 #[inline(always)]
-pub fn pressure_pa(geopotential_m: f64, tropopause: TropopausePressure) -> f64 {
+pub fn pressure_factor(geopotential_m: f64) -> f64 {
     if geopotential_m <= TROPOPAUSE_M {
-        let theta = 1.0 + LAPSE_OVER_T0_PER_M * geopotential_m;
-        // θ^5.2559 as exp(5.2559 ln θ): the same value to a few ulp, at half the cost of powf.
-        P0_PA * maths::exp(TROPO_EXPONENT * maths::ln(theta))
+        maths::exp(TROPO_EXPONENT * maths::ln(1.0 + LAPSE_OVER_T0_PER_M * geopotential_m))
+    } else {
+        maths::exp(-STRATO_SCALE_PER_M * (geopotential_m - TROPOPAUSE_M))
+    }
+}
+
+/// [`pressure_factor`] of [`LANES`] altitudes at once, lane by lane bit-identical to it: the
+/// branch becomes a select between the two arguments of one exp.
+#[inline(always)]
+pub fn pressure_factor_lanes(geopotential_m: &[f64; LANES]) -> [f64; LANES] {
+    let mut theta = [1.0; LANES];
+    for lane in 0..LANES {
+        if geopotential_m[lane] <= TROPOPAUSE_M {
+            theta[lane] = 1.0 + LAPSE_OVER_T0_PER_M * geopotential_m[lane];
+        }
+    }
+    let ln_theta = maths::lanes::ln(&theta);
+    let mut exponent = [0.0; LANES];
+    for lane in 0..LANES {
+        let troposphere = geopotential_m[lane] <= TROPOPAUSE_M;
+        let stratosphere = -STRATO_SCALE_PER_M * (geopotential_m[lane] - TROPOPAUSE_M);
+        exponent[lane] = if troposphere { TROPO_EXPONENT * ln_theta[lane] } else { stratosphere };
+    }
+    maths::lanes::exp(&exponent)
+}
+
+/// Eq 1.14: ISA pressure at geopotential H from its [`pressure_factor`], Pa.
+#[inline(always)]
+pub fn pressure_from_factor_pa(geopotential_m: f64, tropopause: TropopausePressure, factor: f64) -> f64 {
+    if geopotential_m <= TROPOPAUSE_M {
+        P0_PA * factor
     } else {
         let p1 = match tropopause {
             TropopausePressure::Printed => P1_PA,
             TropopausePressure::Derived => derived_tropopause_pressure_pa(),
         };
-        p1 * maths::exp(-STRATO_SCALE_PER_M * (geopotential_m - TROPOPAUSE_M))
+        p1 * factor
+    }
+}
+
+/// Eq 1.14: ISA pressure at geopotential H, Pa. Troposphere (H ≤ 11 km):
+/// P0 (T/T0)^(−g0/(R L01)); stratosphere: P1 exp[−g0 (H − 11 000)/(R T1)].
+#[inline(always)]
+pub fn pressure_pa(geopotential_m: f64, tropopause: TropopausePressure) -> f64 {
+    pressure_from_factor_pa(geopotential_m, tropopause, pressure_factor(geopotential_m))
+}
+
+/// What the Flight Environment block needs of the altitude before it runs: the geopotential
+/// H (eq 1.12) and the transcendental pressure factor (eq 1.14). Computed ahead of the
+/// blocks so that a batch of aircraft can evaluate it in vector lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AltitudeTerms {
+    pub geopotential_m: f64,
+    pub pressure_factor: f64,
+}
+
+impl AltitudeTerms {
+    #[inline(always)]
+    pub fn new(geometric_m: f64) -> Self {
+        let geopotential_m = geopotential_from_geometric_m(geometric_m);
+        AltitudeTerms { geopotential_m, pressure_factor: pressure_factor(geopotential_m) }
+    }
+
+    /// The terms of [`LANES`] altitudes, lane by lane bit-identical to [`Self::new`].
+    #[inline(always)]
+    pub fn for_lanes(geometric_m: &[f64; LANES]) -> [Self; LANES] {
+        let geopotential_m: [f64; LANES] = std::array::from_fn(|lane| geopotential_from_geometric_m(geometric_m[lane]));
+        let factor = pressure_factor_lanes(&geopotential_m);
+        std::array::from_fn(|lane| AltitudeTerms { geopotential_m: geopotential_m[lane], pressure_factor: factor[lane] })
     }
 }
 
@@ -162,8 +223,14 @@ pub fn derived_tropopause_pressure_pa() -> f64 {
 /// the formulas are evaluated as they stand (the engine flags validity separately).
 #[inline(always)]
 pub fn atmosphere_at_geopotential(geopotential_m: f64, tropopause: TropopausePressure) -> Atmosphere {
+    atmosphere_with_factor(geopotential_m, tropopause, pressure_factor(geopotential_m))
+}
+
+/// [`atmosphere_at_geopotential`] with eq 1.14's factor already evaluated.
+#[inline(always)]
+pub fn atmosphere_with_factor(geopotential_m: f64, tropopause: TropopausePressure, pressure_factor: f64) -> Atmosphere {
     let temperature_k = temperature_k(geopotential_m);
-    let pressure_pa = pressure_pa(geopotential_m, tropopause);
+    let pressure_pa = pressure_from_factor_pa(geopotential_m, tropopause, pressure_factor);
     let density_kgpm3 = pressure_pa / (R_AIR * temperature_k);
     let theta_rel = relative_temperature(temperature_k);
     let delta_rel = relative_pressure(pressure_pa);
@@ -201,9 +268,14 @@ pub fn relative_density(density_kgpm3: f64) -> f64 {
 /// SPEC_NOTES §4 step 1.
 #[inline(always)]
 pub fn evaluate(geometric_m: f64, options: &EnvironmentOptions) -> EnvironmentOutputs {
-    let geopotential_m = geopotential_from_geometric_m(geometric_m);
+    evaluate_with(geometric_m, &AltitudeTerms::new(geometric_m), options)
+}
+
+/// [`evaluate`] with the altitude's terms already computed.
+#[inline(always)]
+pub fn evaluate_with(geometric_m: f64, terms: &AltitudeTerms, options: &EnvironmentOptions) -> EnvironmentOutputs {
     EnvironmentOutputs {
-        atmosphere: atmosphere_at_geopotential(geopotential_m, options.tropopause_pressure),
+        atmosphere: atmosphere_with_factor(terms.geopotential_m, options.tropopause_pressure, terms.pressure_factor),
         gravity_mps2: gravity_mps2(geometric_m, options.gravity),
     }
 }

@@ -6,10 +6,11 @@
 
 use super::aero::{self, AeroConstants, AeroInputs, AeroOutputs, ControlTerms};
 use super::aircraft::{AircraftDefinition, AircraftError};
-use super::environment::{self, EnvironmentOptions, EnvironmentOutputs};
+use super::environment::{self, AltitudeTerms, EnvironmentOptions, EnvironmentOutputs};
 use super::motion::{self, FlightPathTrig, Interface, MotionConstants};
 use super::propulsion::{self, EngineDefinition, PropulsionInputs, PropulsionOutputs};
 use super::state::{Controls, State};
+use crate::maths::lanes::LANES;
 
 /// One aircraft, ready to evaluate: the definition's numbers with every state-independent
 /// quantity precomputed.
@@ -61,6 +62,32 @@ pub struct PreparedControls {
     pub engine_speed_demand: f64,
 }
 
+/// Every transcendental function one derivative evaluation needs, all of the state alone:
+/// the flight-path trigonometry (eqs 1.5–1.9) and the altitude's terms (eqs 1.12, 1.14).
+/// Evaluated before the blocks, so that a batch of aircraft computes them in vector lanes
+/// ([`Self::for_lanes`]) and a single aircraft with the same scalar functions ([`Self::new`]),
+/// with identical bits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StateTerms {
+    pub trig: FlightPathTrig,
+    pub altitude: AltitudeTerms,
+}
+
+impl StateTerms {
+    #[inline(always)]
+    pub fn new(x: &State) -> Self {
+        StateTerms { trig: FlightPathTrig::new(x), altitude: AltitudeTerms::new(x.altitude_m) }
+    }
+
+    /// The terms of [`LANES`] states, lane by lane bit-identical to [`Self::new`].
+    #[inline(always)]
+    pub fn for_lanes(states: &[State; LANES]) -> [Self; LANES] {
+        let trig = FlightPathTrig::for_lanes(states);
+        let altitude = AltitudeTerms::for_lanes(&std::array::from_fn(|lane| states[lane].altitude_m));
+        std::array::from_fn(|lane| StateTerms { trig: trig[lane], altitude: altitude[lane] })
+    }
+}
+
 /// One full evaluation: y and ẋ.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Evaluation {
@@ -98,13 +125,13 @@ impl FlightModel {
     /// G (eq 1.80), SPEC_NOTES §4 steps 1–13.
     #[inline]
     pub fn physics(&self, x: &State, u: &Controls) -> Physics {
-        self.physics_with_trig(x, &self.prepare(u), &FlightPathTrig::new(x))
+        self.physics_with_terms(x, &self.prepare(u), &StateTerms::new(x))
     }
 
     #[inline(always)]
-    fn physics_with_trig(&self, x: &State, u: &PreparedControls, trig: &FlightPathTrig) -> Physics {
-        let environment = self.environment_block(x);
-        let (aero, alpha_dot_radps) = self.aerodynamics_block(x, u, &environment, trig);
+    fn physics_with_terms(&self, x: &State, u: &PreparedControls, terms: &StateTerms) -> Physics {
+        let environment = self.environment_block_with(x, &terms.altitude);
+        let (aero, alpha_dot_radps) = self.aerodynamics_block(x, u, &environment, &terms.trig);
         let propulsion = self.propulsion_block(x, &environment);
         let gravity = environment.outputs.gravity_mps2;
         let FlightEnvironment { outputs: environment, mach, dynamic_pressure_pa } = environment;
@@ -125,7 +152,13 @@ impl FlightModel {
     /// Flight Environment block, SPEC_NOTES §4 steps 1–2: atmosphere, g, Q and M_N at x.
     #[inline(always)]
     pub fn environment_block(&self, x: &State) -> FlightEnvironment {
-        let outputs = environment::evaluate(x.altitude_m, &self.environment);
+        self.environment_block_with(x, &AltitudeTerms::new(x.altitude_m))
+    }
+
+    /// [`Self::environment_block`] with the altitude's terms already computed.
+    #[inline(always)]
+    pub fn environment_block_with(&self, x: &State, terms: &AltitudeTerms) -> FlightEnvironment {
+        let outputs = environment::evaluate_with(x.altitude_m, terms, &self.environment);
         let atmosphere = &outputs.atmosphere;
         let airspeed = x.airspeed_mps;
         FlightEnvironment {
@@ -196,9 +229,14 @@ impl FlightModel {
     /// [`Self::evaluate`] with the controls already prepared (the integrator's stages).
     #[inline(always)]
     pub fn evaluate_prepared(&self, x: &State, u: &PreparedControls) -> Evaluation {
-        let trig = FlightPathTrig::new(x);
-        let physics = self.physics_with_trig(x, u, &trig);
-        let derivative = motion::state_derivative(&self.motion, &self.engine, &physics.interface, x, &trig);
+        self.evaluate_with_terms(x, u, &StateTerms::new(x))
+    }
+
+    /// [`Self::evaluate_prepared`] with the state's transcendental terms already computed.
+    #[inline(always)]
+    pub fn evaluate_with_terms(&self, x: &State, u: &PreparedControls, terms: &StateTerms) -> Evaluation {
+        let physics = self.physics_with_terms(x, u, terms);
+        let derivative = motion::state_derivative(&self.motion, &self.engine, &physics.interface, x, &terms.trig);
         Evaluation { outputs: physics.outputs, interface: physics.interface, derivative }
     }
 
@@ -212,6 +250,12 @@ impl FlightModel {
     #[inline(always)]
     pub fn derivative_prepared(&self, x: &State, u: &PreparedControls) -> State {
         self.evaluate_prepared(x, u).derivative
+    }
+
+    /// ẋ with the controls prepared and the state's terms computed (the fleet kernel).
+    #[inline(always)]
+    pub fn derivative_with_terms(&self, x: &State, u: &PreparedControls, terms: &StateTerms) -> State {
+        self.evaluate_with_terms(x, u, terms).derivative
     }
 
     /// Weight W = m g at an altitude, N.

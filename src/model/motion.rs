@@ -4,7 +4,7 @@
 //! Sign conventions of SPEC_NOTES §1: γ2 > 0 climbs, γ1 > 0 is right wing down, h is up.
 
 use super::aircraft::BankKinematics;
-use crate::maths;
+use crate::maths::{self, lanes::LANES};
 use super::propulsion::{self, EngineDefinition};
 use super::state::State;
 
@@ -100,6 +100,22 @@ impl FlightPathTrig {
         let (sin_path, cos_path) = maths::sin_cos(state.flight_path_rad);
         let (sin_heading, cos_heading) = maths::sin_cos(state.heading_rad);
         Self { sin_bank, cos_bank, sin_path, cos_path, sin_heading, cos_heading }
+    }
+
+    /// The trigonometry of [`LANES`] states, lane by lane bit-identical to [`Self::new`].
+    #[inline(always)]
+    pub fn for_lanes(states: &[State; LANES]) -> [Self; LANES] {
+        let (sin_bank, cos_bank) = maths::lanes::sin_cos(&std::array::from_fn(|lane| states[lane].bank_rad));
+        let (sin_path, cos_path) = maths::lanes::sin_cos(&std::array::from_fn(|lane| states[lane].flight_path_rad));
+        let (sin_heading, cos_heading) = maths::lanes::sin_cos(&std::array::from_fn(|lane| states[lane].heading_rad));
+        std::array::from_fn(|lane| Self {
+            sin_bank: sin_bank[lane],
+            cos_bank: cos_bank[lane],
+            sin_path: sin_path[lane],
+            cos_path: cos_path[lane],
+            sin_heading: sin_heading[lane],
+            cos_heading: cos_heading[lane],
+        })
     }
 }
 

@@ -1,0 +1,135 @@
+//! The seam's functions over [`LANES`] independent arguments at once, for the fleet kernel.
+//!
+//! Each lane runs exactly the scalar function's operations, written as a loop over a
+//! fixed-size array without branches, so that the compiler turns it into vector
+//! instructions when the caller is compiled for a wider instruction set (see
+//! [`InstructionSet`]). IEEE addition, multiplication and division round the same in a
+//! vector lane as in a scalar register, so every lane is bit-identical to the scalar
+//! function whatever the instruction set: lanes outside a function's fast range (rare:
+//! NaN, huge angles, extreme exponents) are redone by the scalar function.
+
+use super::exp_log::{exp_in_range, exp_outside_range, ln_normal, ln_outside_range, EXP_MAX, EXP_MIN};
+use super::trig::{sin_cos_outside_range, sin_cos_reduced, REDUCTION_LIMIT};
+
+/// Arguments per batch: one AVX-512 register of f64, two AVX2 registers.
+pub const LANES: usize = 8;
+
+/// (sin x, cos x) of every lane; identical to [`super::sin_cos`] lane by lane (which, with
+/// the `libm-maths` feature, is not this: that feature is for comparisons only).
+#[inline(always)]
+pub fn sin_cos(x: &[f64; LANES]) -> ([f64; LANES], [f64; LANES]) {
+    let (mut sin, mut cos) = ([0.0; LANES], [0.0; LANES]);
+    for lane in 0..LANES {
+        (sin[lane], cos[lane]) = sin_cos_reduced(x[lane]);
+    }
+    for lane in 0..LANES {
+        if !(x[lane].abs() < REDUCTION_LIMIT) {
+            (sin[lane], cos[lane]) = sin_cos_outside_range(x[lane]);
+        }
+    }
+    (sin, cos)
+}
+
+/// eˣ of every lane; identical to [`super::exp`] lane by lane.
+#[inline(always)]
+pub fn exp(x: &[f64; LANES]) -> [f64; LANES] {
+    lanewise(x, exp_in_range, |x| x >= EXP_MIN && x <= EXP_MAX, exp_outside_range)
+}
+
+/// ln x of every lane; identical to [`super::ln`] lane by lane.
+#[inline(always)]
+pub fn ln(x: &[f64; LANES]) -> [f64; LANES] {
+    lanewise(x, ln_normal, |x| x >= f64::MIN_POSITIVE && x <= f64::MAX, ln_outside_range)
+}
+
+/// `fast` on every lane (the vectorised loop), then `fallback` on the lanes outside its range.
+#[inline(always)]
+fn lanewise(x: &[f64; LANES], fast: impl Fn(f64) -> f64, in_range: impl Fn(f64) -> bool, fallback: fn(f64) -> f64) -> [f64; LANES] {
+    let mut out = [0.0; LANES];
+    for lane in 0..LANES {
+        out[lane] = fast(x[lane]);
+    }
+    for lane in 0..LANES {
+        if !in_range(x[lane]) {
+            out[lane] = fallback(x[lane]);
+        }
+    }
+    out
+}
+
+/// The instruction sets the fleet kernel is compiled for, one chosen per process at run
+/// time ([`InstructionSet::detected`]). Only speed depends on the choice, never a result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum InstructionSet {
+    /// The build's baseline (SSE2 on x86-64; whatever the target has elsewhere).
+    Baseline,
+    /// AVX2: four f64 lanes per register.
+    Avx2,
+    /// AVX-512F: eight f64 lanes per register.
+    Avx512,
+}
+
+impl InstructionSet {
+    /// The instruction set the fleet kernel runs on: AVX2 when the CPU has it, else the
+    /// baseline. `SKYFLEET_SIMD=baseline|avx2|avx512` overrides (a set the CPU lacks falls
+    /// back to the best available). AVX-512 is not the default because it measured slower
+    /// than AVX2 on the 2-core Xeon (Sapphire Rapids) this project benchmarks on: 5.6 against
+    /// 6.7 M aircraft-steps/s (100k aircraft, 2 threads), see docs/architecture.md.
+    pub fn detected() -> Self {
+        static DETECTED: std::sync::OnceLock<InstructionSet> = std::sync::OnceLock::new();
+        *DETECTED.get_or_init(|| Self::chosen(std::env::var("SKYFLEET_SIMD").ok().as_deref()))
+    }
+
+    /// The set for a `SKYFLEET_SIMD` value on this CPU.
+    pub fn chosen(request: Option<&str>) -> Self {
+        let wanted = match request {
+            Some("baseline") => InstructionSet::Baseline,
+            Some("avx512") => InstructionSet::Avx512,
+            _ => InstructionSet::Avx2,
+        };
+        Self::ALL.into_iter().rev().find(|set| *set <= wanted && set.is_available()).unwrap_or(InstructionSet::Baseline)
+    }
+
+    /// Every set the kernel is compiled for, narrowest first.
+    pub const ALL: [InstructionSet; 3] = [InstructionSet::Baseline, InstructionSet::Avx2, InstructionSet::Avx512];
+
+    /// True when this CPU can run the set (detection is cached by the standard library).
+    pub fn is_available(self) -> bool {
+        match self {
+            InstructionSet::Baseline => true,
+            InstructionSet::Avx2 => Self::cpu_has_avx2(),
+            InstructionSet::Avx512 => Self::cpu_has_avx512(),
+        }
+    }
+
+    fn cpu_has_avx512() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    }
+
+    fn cpu_has_avx2() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::arch::is_x86_feature_detected!("avx2")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    }
+
+    /// Lower-case name for reports (`baseline`, `avx2`, `avx512`).
+    pub fn name(self) -> &'static str {
+        match self {
+            InstructionSet::Baseline => "baseline",
+            InstructionSet::Avx2 => "avx2",
+            InstructionSet::Avx512 => "avx512",
+        }
+    }
+}

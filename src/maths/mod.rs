@@ -1,0 +1,43 @@
+//! The seam for the transcendental functions where the step's time goes: per derivative
+//! evaluation three sin/cos pairs (flight-path angles), one exp and one ln (the tropospheric
+//! power law), and the square roots of the lift slopes and the speed of sound (hardware).
+//!
+//! The model calls only these. They are pure Rust ([`trig`]: fdlibm's kernels behind a
+//! branch-free Cody–Waite reduction; [`exp_log`]: fdlibm's exp and musl's log with bit
+//! reductions), within 1 ulp, built from IEEE additions, multiplications and divisions only
+//! (Rust never contracts them into FMA), so every CPU and every thread gets the same bits.
+//! That is also what lets a vectorised version run the same operations lane-wise and give
+//! the identical result. With the `libm-maths` feature the seam forwards to the platform
+//! libm instead (glibc here), for comparison.
+
+pub mod exp_log;
+pub mod lanes;
+pub mod trig;
+
+/// (sin x, cos x).
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if cfg!(feature = "libm-maths") { x.sin_cos() } else { trig::sin_cos(x) }
+}
+
+/// eˣ.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    if cfg!(feature = "libm-maths") { x.exp() } else { exp_log::exp(x) }
+}
+
+/// ln x.
+#[inline(always)]
+pub fn ln(x: f64) -> f64 {
+    if cfg!(feature = "libm-maths") { x.ln() } else { exp_log::ln(x) }
+}
+
+/// xʸ for x > 0, as exp(y ln x): within a few ulp of `powf` for the model's arguments
+/// (bases near 1, small exponents) at about half its cost.
+#[inline(always)]
+pub fn pow_positive(x: f64, y: f64) -> f64 {
+    exp(y * ln(x))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,93 @@
+//! The fleet kernel's vector lanes against the scalar model: every instruction set this CPU
+//! has gives every aircraft exactly the bits of the one-aircraft `step::advance`, including
+//! aircraft whose arguments leave the fast ranges of the maths (the lanes' fallbacks).
+
+use skyfleet::integrator::Integrator;
+use skyfleet::maths::lanes::InstructionSet;
+use skyfleet::model::airspeed::SpeedSpec;
+use skyfleet::model::{AircraftDefinition, Controls, FlightModel, State};
+use skyfleet::plain_loop::dispersed_cruise;
+use skyfleet::step::{self, FlightStatus, Health, Lane};
+use skyfleet::trim::closed_form_level_trim;
+
+fn transport() -> FlightModel {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/transport.toml")).unwrap();
+    FlightModel::new(&AircraftDefinition::from_toml_str(&text, "transport.toml").unwrap()).unwrap()
+}
+
+/// 45 aircraft (not a multiple of the 8 lanes): a dispersed cruise, plus one in the
+/// stratosphere, one with a heading far beyond the trigonometric reduction, one with a NaN
+/// airspeed, one already landed, one diving into the ground within the run.
+fn fleet(model: &FlightModel) -> Vec<(State, Controls, Health)> {
+    let trim = closed_form_level_trim(model, 9000.0, SpeedSpec::Mach(0.7)).unwrap();
+    let mut fleet: Vec<_> =
+        dispersed_cruise(&trim.state, &trim.controls, 40).into_iter().map(|(x, u)| (x, u, Health::default())).collect();
+    let special = [
+        State { altitude_m: 12_500.0, ..trim.state },
+        State { heading_rad: 3.0e6, ..trim.state },
+        State { airspeed_mps: f64::NAN, ..trim.state },
+        State { altitude_m: 0.0, ..trim.state },
+        State { altitude_m: 30.0, flight_path_rad: -0.5, ..trim.state },
+    ];
+    for (index, state) in special.into_iter().enumerate() {
+        let health = if index == 3 { Health { status: FlightStatus::Landed, ..Health::default() } } else { Health::default() };
+        fleet.insert(7 * index + 3, (state, trim.controls, health));
+    }
+    fleet
+}
+
+fn run(model: &FlightModel, steps: usize, mut step: impl FnMut(&mut [(State, Controls, Health)], f64)) -> Vec<(State, Controls, Health)> {
+    let mut aircraft = fleet(model);
+    for index in 0..steps {
+        step(&mut aircraft, index as f64 * 0.01);
+    }
+    aircraft
+}
+
+fn bits(fleet: &[(State, Controls, Health)]) -> Vec<(Vec<u64>, FlightStatus, u8, u64)> {
+    fleet
+        .iter()
+        .map(|(x, _, h)| (x.to_array().iter().map(|v| v.to_bits()).collect(), h.status, h.warnings, h.status_time_s.to_bits()))
+        .collect()
+}
+
+#[test]
+fn every_instruction_set_gives_the_scalar_bits() {
+    let model = transport();
+    let scalar = run(&model, 300, |fleet, time_s| {
+        for (x, u, h) in fleet.iter_mut() {
+            step::advance(&model, Integrator::Rk4, 0.01, time_s, x, u, h);
+        }
+    });
+    let statuses: Vec<_> = scalar.iter().map(|(_, _, h)| h.status).collect();
+    assert!(statuses.contains(&FlightStatus::Diverged), "the NaN aircraft is flagged: {statuses:?}");
+    assert!(statuses.iter().filter(|s| **s == FlightStatus::Landed).count() == 2, "{statuses:?}");
+    assert!(scalar.iter().any(|(x, _, _)| x.altitude_m > 12_000.0), "the stratosphere aircraft flew");
+    for set in InstructionSet::ALL.into_iter().filter(|set| set.is_available()) {
+        for integrator in [Integrator::Rk4, Integrator::Rk2, Integrator::Euler] {
+            let reference = if integrator == Integrator::Rk4 {
+                bits(&scalar)
+            } else {
+                bits(&run(&model, 300, |fleet, time_s| {
+                    for (x, u, h) in fleet.iter_mut() {
+                        step::advance(&model, integrator, 0.01, time_s, x, u, h);
+                    }
+                }))
+            };
+            let lanes = run(&model, 300, |fleet, time_s| {
+                let lanes = fleet.iter_mut().map(|(state, controls, health)| Lane { model: &model, state, controls, health });
+                step::advance_all_on(set, integrator, 0.01, time_s, lanes);
+            });
+            assert_eq!(bits(&lanes), reference, "{} kernel, {integrator:?}", set.name());
+        }
+    }
+}
+
+#[test]
+fn environment_variable_choice_never_exceeds_the_cpu() {
+    for request in [None, Some("baseline"), Some("avx2"), Some("avx512"), Some("nonsense")] {
+        let set = InstructionSet::chosen(request);
+        assert!(set.is_available(), "{request:?} chose {set:?}");
+    }
+    assert_eq!(InstructionSet::chosen(Some("baseline")), InstructionSet::Baseline);
+}
