@@ -4,7 +4,7 @@
 //! benchmarks, so the two measure the same work. No allocation, no I/O.
 
 use crate::integrator::{self, Integrator};
-use crate::maths::lanes::{InstructionSet, LANES};
+use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
 use crate::model::environment::{self, MAX_GEOPOTENTIAL_M};
 use crate::model::propulsion::IDLE_SPEED;
 use crate::model::{Controls, FlightModel, PreparedControls, State, StateTerms};
@@ -111,7 +111,6 @@ pub fn advance_all_on<'a>(
     time_s: f64,
     lanes: impl IntoIterator<Item = Lane<'a>>,
 ) -> usize {
-    let instruction_set = if instruction_set.is_available() { instruction_set } else { InstructionSet::Baseline };
     let mut flying = lanes.into_iter().filter(|lane| lane.health.status == FlightStatus::Flying).fuse();
     let mut changed = 0;
     loop {
@@ -123,35 +122,24 @@ pub fn advance_all_on<'a>(
             return changed;
         }
         let mut batch = batch.map(|lane| lane.expect("checked: every lane is filled"));
-        changed += advance_batch(instruction_set, integrator, dt_s, time_s, &mut batch);
+        changed += run_on(instruction_set, StepBatch { integrator, dt_s, time_s, batch: &mut batch });
     }
 }
 
-/// One full batch on the widest instruction set available (chosen once per process).
-fn advance_batch(set: InstructionSet, integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
-    #[cfg(target_arch = "x86_64")]
-    match set {
-        // SAFETY: `InstructionSet::detected` returns these only when the CPU has them.
-        InstructionSet::Avx512 => return unsafe { advance_batch_avx512(integrator, dt_s, time_s, batch) },
-        InstructionSet::Avx2 => return unsafe { advance_batch_avx2(integrator, dt_s, time_s, batch) },
-        InstructionSet::Baseline => {}
+/// One full batch of the step, as a kernel compiled per instruction set.
+struct StepBatch<'b, 'a> {
+    integrator: Integrator,
+    dt_s: f64,
+    time_s: f64,
+    batch: &'b mut [Lane<'a>; LANES],
+}
+
+impl LaneKernel for StepBatch<'_, '_> {
+    type Output = usize;
+    #[inline(always)]
+    fn run(self) -> usize {
+        advance_batch_lanes(self.integrator, self.dt_s, self.time_s, self.batch)
     }
-    let _ = set;
-    advance_batch_lanes(integrator, dt_s, time_s, batch)
-}
-
-/// The batch kernel compiled for AVX-512F (no FMA contraction: Rust never emits it).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx2")]
-fn advance_batch_avx512(integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
-    advance_batch_lanes(integrator, dt_s, time_s, batch)
-}
-
-/// The batch kernel compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn advance_batch_avx2(integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
-    advance_batch_lanes(integrator, dt_s, time_s, batch)
 }
 
 /// [`LANES`] flying aircraft through one step: every stage computes the batch's

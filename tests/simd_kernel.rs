@@ -91,3 +91,35 @@ fn environment_variable_choice_never_exceeds_the_cpu() {
     }
     assert_eq!(InstructionSet::chosen(Some("baseline")), InstructionSet::Baseline);
 }
+
+#[test]
+fn autopilot_airspeed_lanes_give_the_scalar_conversion_bits() {
+    use skyfleet::controls::autopilot::WantedAirspeeds;
+    use skyfleet::maths::lanes::{LANES, run_on};
+    use skyfleet::model::airspeed::SpeedTarget;
+    use skyfleet::model::environment;
+    let specs = [SpeedSpec::Cas(130.0), SpeedSpec::Tas(210.0), SpeedSpec::Eas(140.0), SpeedSpec::Mach(0.72)];
+    for set in InstructionSet::ALL.into_iter().filter(|set| set.is_available()) {
+        for offset in 0..4 {
+            let targets: [Option<SpeedTarget>; LANES] =
+                std::array::from_fn(|lane| (lane != 5).then(|| SpeedTarget::new(specs[(lane + offset) % specs.len()])));
+            let altitudes_m: [f64; LANES] = std::array::from_fn(|lane| 1500.0 * lane as f64 + 700.0 * offset as f64);
+            let lanes = run_on(set, WantedAirspeeds { targets: &targets, altitudes_m: &altitudes_m });
+            for lane in 0..LANES {
+                match targets[lane] {
+                    None => assert!(lanes[lane].is_nan()),
+                    Some(target) => {
+                        let atmosphere = environment::evaluate(altitudes_m[lane], &Default::default()).atmosphere;
+                        let scalar = target.true_airspeed_mps(&atmosphere);
+                        assert_eq!(lanes[lane].to_bits(), scalar.to_bits(), "{} lane {lane}: {target:?} at {} m", set.name(), altitudes_m[lane]);
+                    }
+                }
+            }
+        }
+    }
+    // And the conversion is the one the chapter's airspeeds invert: CAS 130 m/s at 9 km.
+    let atmosphere = environment::evaluate(9000.0, &Default::default()).atmosphere;
+    let tas = SpeedTarget::new(SpeedSpec::Cas(130.0)).true_airspeed_mps(&atmosphere);
+    let back = skyfleet::model::airspeed::airspeeds(tas, &atmosphere).calibrated_airspeed_mps;
+    assert!((back - 130.0).abs() < 1e-9, "CAS round trip {back}");
+}

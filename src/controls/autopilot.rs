@@ -14,8 +14,9 @@
 //! target and held there, vertical speed within 0.5 m/s, airspeed within 1 m/s, heading
 //! within 0.5°, bank within 0.5°, each once the transient (30–60 s) has passed.
 
-use crate::model::airspeed::{self, SpeedSpec};
-use crate::model::environment;
+use crate::maths::lanes::{LANES, LaneKernel};
+use crate::model::airspeed::{self, SpeedSpec, SpeedTarget};
+use crate::model::environment::{self, AltitudeTerms, EnvironmentOptions};
 use crate::model::propulsion::{IDLE_FUEL_DEMAND, MAX_FUEL_DEMAND};
 use crate::model::{Controls, State};
 
@@ -117,6 +118,9 @@ pub struct AutopilotMemory {
     pub speed_integral_m: f64,
     /// ḣ_c after the acceleration limit, m/s.
     pub vertical_speed_command_mps: f64,
+    /// The airspeed target last seen and its atmosphere-independent part (worked out when
+    /// the target changes, not every step).
+    pub speed_target: Option<(SpeedSpec, SpeedTarget)>,
 }
 
 /// Largest change of the commanded vertical speed, m/s² (about 0.05 g): the climb starts
@@ -146,14 +150,48 @@ impl Autopilot {
         memory: &mut AutopilotMemory,
     ) -> Controls {
         let targets = self.targets_at(time_s);
+        let wanted_mps = self.speed_target(&targets, memory).map(|target| match target {
+            SpeedTarget::Tas(tas) => tas,
+            _ => target.true_airspeed_mps(&environment::evaluate(state.altitude_m, &Default::default()).atmosphere),
+        });
+        self.command_for(&targets, wanted_mps, dt_s, state, open_loop, scaling, memory)
+    }
+
+    /// The airspeed target of `targets` with its atmosphere-independent part worked out
+    /// (kept in `memory` until the target changes).
+    pub fn speed_target(&self, targets: &AutopilotTargets, memory: &mut AutopilotMemory) -> Option<SpeedTarget> {
+        let speed = targets.airspeed?;
+        Some(match memory.speed_target {
+            Some((spec, target)) if spec == speed => target,
+            _ => {
+                let target = SpeedTarget::new(speed);
+                memory.speed_target = Some((speed, target));
+                target
+            }
+        })
+    }
+
+    /// [`Self::command`] for the targets in force, with the airspeed target already
+    /// converted to true airspeed (the fleet converts eight aircraft's at once).
+    #[allow(clippy::too_many_arguments)]
+    pub fn command_for(
+        &self,
+        targets: &AutopilotTargets,
+        wanted_airspeed_mps: Option<f64>,
+        dt_s: f64,
+        state: &State,
+        open_loop: &Controls,
+        scaling: &ControlScaling,
+        memory: &mut AutopilotMemory,
+    ) -> Controls {
         let mut u = *open_loop;
-        if let Some(path_command) = self.path_command(&targets, state, dt_s, memory) {
+        if let Some(path_command) = self.path_command(targets, state, dt_s, memory) {
             u.tail_rad = self.tail_command(path_command, dt_s, state, open_loop.tail_rad, scaling, memory);
         }
-        if let Some(speed) = targets.airspeed {
-            u.fuel_demand = self.fuel_command(speed, dt_s, state, open_loop.fuel_demand, memory);
+        if let Some(wanted_mps) = wanted_airspeed_mps {
+            u.fuel_demand = self.fuel_command(wanted_mps, dt_s, state, open_loop.fuel_demand, memory);
         }
-        if let Some(bank_command) = self.bank_command(&targets, state) {
+        if let Some(bank_command) = self.bank_command(targets, state) {
             u.aileron_rad = self.gains.bank * scaling.aileron_per_roll_authority * (state.bank_rad - bank_command);
         }
         u
@@ -193,9 +231,8 @@ impl Autopilot {
         base_tail_rad - scaling.tail_per_pitch_authority * nose_up
     }
 
-    fn fuel_command(&self, speed: SpeedSpec, dt_s: f64, state: &State, base_fuel: f64, memory: &mut AutopilotMemory) -> f64 {
-        let atmosphere = environment::evaluate(state.altitude_m, &Default::default()).atmosphere;
-        let error = airspeed::true_airspeed_mps(speed, &atmosphere) - state.airspeed_mps;
+    fn fuel_command(&self, wanted_mps: f64, dt_s: f64, state: &State, base_fuel: f64, memory: &mut AutopilotMemory) -> f64 {
+        let error = wanted_mps - state.airspeed_mps;
         let unclamped = base_fuel + self.gains.speed * error + self.gains.speed_integral * memory.speed_integral_m;
         // Anti-windup: integrate inside the range, or when the error drives the demand back in.
         let winding_up = (unclamped > MAX_FUEL_DEMAND && error > 0.0) || (unclamped < IDLE_FUEL_DEMAND && error < 0.0);
@@ -213,6 +250,28 @@ impl Autopilot {
             (None, Some(bank)) => Some(bank.clamp(-limit, limit)),
             (None, None) => None,
         }
+    }
+}
+
+/// The true airspeeds the autopilots of [`LANES`] aircraft want at their altitudes (ISA,
+/// default options, as [`Autopilot::command`] uses), as a kernel for
+/// [`crate::maths::lanes::run_on`]: the atmosphere's and the CAS conversion's powers run in
+/// vector lanes. Lane by lane bit-identical to [`Autopilot::command`]'s own conversion;
+/// lanes without a target give NaN.
+pub struct WantedAirspeeds<'a> {
+    pub targets: &'a [Option<SpeedTarget>; LANES],
+    pub altitudes_m: &'a [f64; LANES],
+}
+
+impl LaneKernel for WantedAirspeeds<'_> {
+    type Output = [f64; LANES];
+    #[inline(always)]
+    fn run(self) -> [f64; LANES] {
+        let terms = AltitudeTerms::for_lanes(self.altitudes_m);
+        let options = EnvironmentOptions::default();
+        let atmospheres = std::array::from_fn(|lane| environment::evaluate_with(self.altitudes_m[lane], &terms[lane], &options).atmosphere);
+        let targets = std::array::from_fn(|lane| self.targets[lane].unwrap_or(SpeedTarget::Tas(f64::NAN)));
+        airspeed::true_airspeeds_lanes(&targets, &atmospheres)
     }
 }
 

@@ -133,3 +133,40 @@ impl InstructionSet {
         }
     }
 }
+
+/// Work over lanes to compile for the instruction set chosen at run time: `run` is
+/// always inlined into [`run_on`]'s copy for that set, so its lane loops vectorise there.
+pub trait LaneKernel {
+    type Output;
+    fn run(self) -> Self::Output;
+}
+
+/// Runs `kernel` compiled for `set`, or for the baseline when the CPU lacks `set`.
+#[inline]
+pub fn run_on<K: LaneKernel>(set: InstructionSet, kernel: K) -> K::Output {
+    #[cfg(target_arch = "x86_64")]
+    if set.is_available() {
+        match set {
+            // SAFETY: the CPU has the features (checked just above).
+            InstructionSet::Avx512 => return unsafe { run_avx512(kernel) },
+            InstructionSet::Avx2 => return unsafe { run_avx2(kernel) },
+            InstructionSet::Baseline => {}
+        }
+    }
+    let _ = set;
+    kernel.run()
+}
+
+/// `kernel` compiled for AVX-512F (no FMA contraction: Rust never emits it unasked).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx2")]
+fn run_avx512<K: LaneKernel>(kernel: K) -> K::Output {
+    kernel.run()
+}
+
+/// `kernel` compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_avx2<K: LaneKernel>(kernel: K) -> K::Output {
+    kernel.run()
+}

@@ -4,7 +4,7 @@
 //! Subsonic only (eq 1.78 is the isentropic pitot relation); callers keep M < 1.
 
 use super::environment::{Atmosphere, GAMMA_AIR, P0_PA, R_AIR, T0_K};
-use crate::maths::pow_positive;
+use crate::maths::{self, lanes::LANES, pow_positive};
 
 /// γ/(γ − 1) = 3.5 for air.
 const GAMMA_OVER_GM1: f64 = GAMMA_AIR / (GAMMA_AIR - 1.0);
@@ -112,13 +112,59 @@ pub fn mach_from_impact_pressure(impact_pressure_pa: f64, static_pressure_pa: f6
 /// Converts a speed given as TAS, EAS, CAS or Mach to true airspeed at an atmosphere, m/s.
 /// Inverts eqs 1.75–1.78 in closed form.
 pub fn true_airspeed_mps(speed: SpeedSpec, atmosphere: &Atmosphere) -> f64 {
-    match speed {
-        SpeedSpec::Tas(tas) => tas,
-        SpeedSpec::Eas(eas) => eas / atmosphere.sigma_rel.sqrt(),
-        SpeedSpec::Mach(mach) => mach * atmosphere.speed_of_sound_mps,
-        SpeedSpec::Cas(cas) => {
-            let qc = impact_pressure_from_calibrated_pa(cas);
-            mach_from_impact_pressure(qc, atmosphere.pressure_pa) * atmosphere.speed_of_sound_mps
+    SpeedTarget::new(speed).true_airspeed_mps(atmosphere)
+}
+
+/// A speed to fly, with what does not depend on the atmosphere worked out once: a CAS
+/// becomes its impact pressure (the inverse of eq 1.76), so each conversion to true
+/// airspeed costs one power instead of two. Gives the same bits as [`true_airspeed_mps`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SpeedTarget {
+    Tas(f64),
+    Eas(f64),
+    Mach(f64),
+    /// The impact pressure Q_c of the calibrated airspeed, Pa.
+    ImpactPressure(f64),
+}
+
+impl SpeedTarget {
+    pub fn new(speed: SpeedSpec) -> Self {
+        match speed {
+            SpeedSpec::Tas(tas) => SpeedTarget::Tas(tas),
+            SpeedSpec::Eas(eas) => SpeedTarget::Eas(eas),
+            SpeedSpec::Mach(mach) => SpeedTarget::Mach(mach),
+            SpeedSpec::Cas(cas) => SpeedTarget::ImpactPressure(impact_pressure_from_calibrated_pa(cas)),
         }
     }
+
+    /// True airspeed at an atmosphere, m/s (eqs 1.75–1.78 inverted).
+    #[inline]
+    pub fn true_airspeed_mps(self, atmosphere: &Atmosphere) -> f64 {
+        match self {
+            SpeedTarget::Tas(tas) => tas,
+            SpeedTarget::Eas(eas) => eas / atmosphere.sigma_rel.sqrt(),
+            SpeedTarget::Mach(mach) => mach * atmosphere.speed_of_sound_mps,
+            SpeedTarget::ImpactPressure(qc) => mach_from_impact_pressure(qc, atmosphere.pressure_pa) * atmosphere.speed_of_sound_mps,
+        }
+    }
+}
+
+/// [`SpeedTarget::true_airspeed_mps`] of [`LANES`] targets at their atmospheres, lane by
+/// lane bit-identical to it: the one power of the CAS lanes (eq 1.78 inverted) runs in
+/// vector lanes; other lanes feed it a dummy 1 and keep their own conversion.
+#[inline(always)]
+pub fn true_airspeeds_lanes(targets: &[SpeedTarget; LANES], atmospheres: &[Atmosphere; LANES]) -> [f64; LANES] {
+    let mut base = [1.0; LANES];
+    for lane in 0..LANES {
+        if let SpeedTarget::ImpactPressure(qc) = targets[lane] {
+            base[lane] = qc / atmospheres[lane].pressure_pa + 1.0;
+        }
+    }
+    let ln_base = maths::lanes::ln(&base);
+    let exponent: [f64; LANES] = std::array::from_fn(|lane| (1.0 / GAMMA_OVER_GM1) * ln_base[lane]);
+    let ratio = maths::lanes::exp(&exponent);
+    std::array::from_fn(|lane| match targets[lane] {
+        SpeedTarget::ImpactPressure(_) => ((ratio[lane] - 1.0) / HALF_GM1).sqrt() * atmospheres[lane].speed_of_sound_mps,
+        other => other.true_airspeed_mps(&atmospheres[lane]),
+    })
 }
