@@ -150,6 +150,17 @@ pub struct WorkerPool {
     pub pool: Option<rayon::ThreadPool>,
     /// Below this many aircraft, stepping stays serial (threading does not pay).
     pub parallel_threshold: usize,
-    /// Aircraft per parallel task.
+    /// Aircraft per parallel task (at most: see [`WorkerPool::chunk_for`]).
     pub chunk_size: usize,
+}
+
+impl WorkerPool {
+    /// Aircraft per parallel task for a table of `len` aircraft: `chunk_size`, or less so
+    /// that each worker gets at least four tasks (small fleets still spread), but never
+    /// below one batch of the step kernel. Results never depend on it.
+    pub fn chunk_for(&self, len: usize) -> usize {
+        let workers = self.pool.as_ref().map_or(1, |pool| pool.current_num_threads());
+        let spread = len.div_ceil(4 * workers).next_multiple_of(crate::maths::lanes::LANES);
+        self.chunk_size.min(spread).max(1)
+    }
 }

@@ -37,12 +37,12 @@ pub fn apply_control_plans(
     mut query: Query<(&mut Piloting, &FlightState, &mut ControlInputs)>,
 ) {
     let context = PilotContext { time_s: clock.time_s(), dt_s: clock.dt_s, plans: &plans.0, set: InstructionSet::detected() };
-    let chunk = workers.chunk_size;
     let tables = query.contiguous_iter_mut().expect("control components use table storage");
     for (mut pilots, states, mut controls) in tables {
         let (pilots, controls) = (pilots.bypass_change_detection(), controls.bypass_change_detection());
         match &workers.pool {
             Some(pool) if pilots.len() >= workers.parallel_threshold => pool.install(|| {
+                let chunk = workers.chunk_for(pilots.len());
                 (pilots.par_chunks_mut(chunk), states.par_chunks(chunk), controls.par_chunks_mut(chunk))
                     .into_par_iter()
                     .for_each(|(pilots, states, controls)| context.slice(pilots, states, controls))

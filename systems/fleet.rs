@@ -34,7 +34,7 @@ impl Default for FleetConfig {
             integrator: Integrator::Rk4,
             threads: 1,
             observe_every: 0,
-            parallel_threshold: 2048,
+            parallel_threshold: 1000,
             chunk_size: 512,
         }
     }

@@ -55,9 +55,9 @@ impl StepContext<'_> {
         aircraft: &[Aircraft],
         statuses: &mut [Status],
     ) -> usize {
-        let chunk = workers.chunk_size;
         match &workers.pool {
             Some(pool) if states.len() >= workers.parallel_threshold => pool.install(|| {
+                let chunk = workers.chunk_for(states.len());
                 (states.par_chunks_mut(chunk), controls.par_chunks(chunk), aircraft.par_chunks(chunk), statuses.par_chunks_mut(chunk))
                     .into_par_iter()
                     .map(|(states, controls, aircraft, statuses)| self.slice(states, controls, aircraft, statuses))
