@@ -1,7 +1,8 @@
 //! Fixed-step integrators over the model derivative ẋ = f(x, u), u held over the step.
 //!
-//! Every stage calls the same [`FlightModel::derivative`], so the blocks run in the same
-//! order at every stage (SPEC_NOTES §4).
+//! Every stage calls the same model evaluation ([`FlightModel::derivative`], or for a batch
+//! of aircraft [`FlightModel::derivative_with_terms`] with the terms computed in lanes), so
+//! the blocks run in the same order at every stage (SPEC_NOTES §4).
 
 use crate::model::{Controls, FlightModel, State};
 

@@ -1,4 +1,6 @@
-//! One aircraft, one fixed step: integrate, then check the model's validity and the ground.
+//! One fixed step of an aircraft ([`advance`]) or of a slice of aircraft, eight at a time
+//! with the stages' transcendental functions in vector lanes ([`advance_all`]): integrate,
+//! then check the model's validity and the ground. Both give the same bits.
 //!
 //! The kernel shared by the ECS motion system and the plain hand-written loop of the
 //! benchmarks, so the two measure the same work. No allocation, no I/O.

@@ -14,11 +14,17 @@ use super::trig::{sin_cos_outside_range, sin_cos_reduced, REDUCTION_LIMIT};
 /// Arguments per batch: one AVX-512 register of f64, two AVX2 registers.
 pub const LANES: usize = 8;
 
-/// (sin x, cos x) of every lane; identical to [`super::sin_cos`] lane by lane (which, with
-/// the `libm-maths` feature, is not this: that feature is for comparisons only).
+/// (sin x, cos x) of every lane; identical to [`super::sin_cos`] lane by lane (with the
+/// `libm-maths` feature, both call the platform libm).
 #[inline(always)]
 pub fn sin_cos(x: &[f64; LANES]) -> ([f64; LANES], [f64; LANES]) {
     let (mut sin, mut cos) = ([0.0; LANES], [0.0; LANES]);
+    if cfg!(feature = "libm-maths") {
+        for lane in 0..LANES {
+            (sin[lane], cos[lane]) = super::sin_cos(x[lane]);
+        }
+        return (sin, cos);
+    }
     for lane in 0..LANES {
         (sin[lane], cos[lane]) = sin_cos_reduced(x[lane]);
     }
@@ -33,12 +39,18 @@ pub fn sin_cos(x: &[f64; LANES]) -> ([f64; LANES], [f64; LANES]) {
 /// eˣ of every lane; identical to [`super::exp`] lane by lane.
 #[inline(always)]
 pub fn exp(x: &[f64; LANES]) -> [f64; LANES] {
+    if cfg!(feature = "libm-maths") {
+        return x.map(super::exp);
+    }
     lanewise(x, exp_in_range, |x| x >= EXP_MIN && x <= EXP_MAX, exp_outside_range)
 }
 
 /// ln x of every lane; identical to [`super::ln`] lane by lane.
 #[inline(always)]
 pub fn ln(x: &[f64; LANES]) -> [f64; LANES] {
+    if cfg!(feature = "libm-maths") {
+        return x.map(super::ln);
+    }
     lanewise(x, ln_normal, |x| x >= f64::MIN_POSITIVE && x <= f64::MAX, ln_outside_range)
 }
 
