@@ -17,7 +17,7 @@ use super::events::collect_events;
 use super::fleet::Fleet;
 use super::schedule::FlightSet;
 use crate::controls::autopilot::wrap_pi;
-use crate::model::airspeed::{self, SpeedSpec};
+use crate::model::airspeed::SpeedTarget;
 use crate::model::{Controls, FlightModel, State};
 use crate::step::{FlightStatus, Health};
 
@@ -31,8 +31,9 @@ pub enum WatchKind {
     /// First time |wrap(ψ − value)| ≤ tolerance, rad.
     Heading,
     /// First time the speed is within tolerance (m/s of true airspeed) of an autopilot
-    /// airspeed target given as CAS, TAS or Mach (checked on evaluation steps).
-    SpeedTarget(SpeedSpec),
+    /// airspeed target given as CAS, TAS, EAS or Mach (checked on evaluation steps; a CAS
+    /// is inverted to its impact pressure once, when the watch is made).
+    SpeedTarget(SpeedTarget),
     /// Largest value of x[index].
     Max(usize),
     /// Smallest value of x[index].
@@ -150,8 +151,8 @@ impl OutcomeTracker {
         self.last_fuel_flow_kgps = fuel_flow;
         self.last_evaluated_s = time_s;
         for watch in &mut self.watches {
-            if let WatchKind::SpeedTarget(spec) = watch.kind {
-                let target = airspeed::true_airspeed_mps(spec, &outputs.environment.atmosphere);
+            if let WatchKind::SpeedTarget(speed) = watch.kind {
+                let target = speed.true_airspeed_mps(&outputs.environment.atmosphere);
                 if watch.result.is_nan() && time_s >= watch.after_s && (x.airspeed_mps - target).abs() <= watch.tolerance {
                     watch.result = time_s;
                 }

@@ -175,7 +175,7 @@ fn resolve_declared(spec: &OutcomeSpec) -> Result<Declared, String> {
 fn target_watches(plan: &ControlPlan) -> [Watch; 3] {
     let none = |kind| Watch::time_to(kind, f64::NAN, 0.0, f64::INFINITY);
     let Some(autopilot) = &plan.autopilot else {
-        return [none(WatchKind::Altitude), none(WatchKind::SpeedTarget(crate::model::airspeed::SpeedSpec::Tas(f64::NAN))), none(WatchKind::Heading)];
+        return [none(WatchKind::Altitude), none(WatchKind::SpeedTarget(crate::model::airspeed::SpeedTarget::Tas(f64::NAN))), none(WatchKind::Heading)];
     };
     let changes = std::iter::once((0.0, autopilot.targets)).chain(autopilot.schedule.iter().map(|c| (c.at_s, c.targets)));
     let last = |pick: fn(&AutopilotTargets) -> bool| changes.clone().rfind(|(_, t)| pick(t));
@@ -185,8 +185,8 @@ fn target_watches(plan: &ControlPlan) -> [Watch; 3] {
         _ => none(WatchKind::Altitude),
     };
     let speed = match (finals.airspeed, last(|t| t.airspeed.is_some())) {
-        (Some(spec), Some((at, _))) => Watch::time_to(WatchKind::SpeedTarget(spec), 0.0, AIRSPEED_TOLERANCE_MPS, at),
-        _ => none(WatchKind::SpeedTarget(crate::model::airspeed::SpeedSpec::Tas(f64::NAN))),
+        (Some(spec), Some((at, _))) => Watch::time_to(WatchKind::SpeedTarget(crate::model::airspeed::SpeedTarget::new(spec)), 0.0, AIRSPEED_TOLERANCE_MPS, at),
+        _ => none(WatchKind::SpeedTarget(crate::model::airspeed::SpeedTarget::Tas(f64::NAN))),
     };
     let heading = match (finals.heading_rad, last(|t| t.heading_rad.is_some() || t.bank_rad.is_some())) {
         (Some(psi), Some((at, _))) => Watch::time_to(WatchKind::Heading, psi, HEADING_TOLERANCE_RAD, at),
