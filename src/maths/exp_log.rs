@@ -2,9 +2,12 @@
 //! manipulation and the rounding by the shifter trick, so that the only branch is the rare
 //! fallback to the standard library outside the normal range. Bit-identical on every CPU.
 
+// The constants are fdlibm's and musl's digits as published (more than f64 holds).
+#![allow(clippy::excessive_precision)]
+
 use super::trig::ROUNDING_SHIFTER;
 
-const LOG2_E: f64 = 1.442_695_040_888_963_387_00;
+const LOG2_E: f64 = std::f64::consts::LOG2_E;
 /// ln 2 split so that k·LN2_HI is exact for |k| < 2^11 (fdlibm ln2HI / ln2LO).
 const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-01;
 const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;

@@ -3,11 +3,14 @@
 //! same operations run for every argument (the shape a vectorised version needs), and the
 //! result is bit-identical on every CPU (no FMA, no libm).
 
+// The constants are fdlibm's digits as published (more than f64 holds).
+#![allow(clippy::excessive_precision)]
+
 /// Largest |x| reduced here; beyond, the two-constant reduction loses accuracy and the
 /// standard library takes over.
 pub(super) const REDUCTION_LIMIT: f64 = 823_549.6;
 /// 2/π.
-const TWO_OVER_PI: f64 = 6.366_197_723_675_813_824_33e-1;
+const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
 /// First 33 bits of π/2 (fdlibm pio2_1): n·PIO2_HI is exact for |n| < 2^20.
 const PIO2_HI: f64 = 1.570_796_326_734_125_614_17;
 /// π/2 − PIO2_HI (fdlibm pio2_1t).
