@@ -82,15 +82,9 @@ fn elliptic_quadrature(order: i32, eta1: f64) -> f64 {
 /// Aerodynamics at a state with α̇ held at a given value (the quasi-steady derivatives).
 fn aero_at(model: &FlightModel, x: &State, u: &Controls, alpha_dot: f64) -> aero::AeroOutputs {
     let atm = env::evaluate(x.altitude_m, &model.environment).atmosphere;
-    let inputs = AeroInputs {
-        dynamic_pressure_pa: 0.5 * atm.density_kgpm3 * x.airspeed_mps * x.airspeed_mps,
-        mach: x.airspeed_mps / atm.speed_of_sound_mps,
-        true_airspeed_mps: x.airspeed_mps,
-        alpha_rad: x.alpha_rad,
-        roll_rate_radps: x.roll_rate_radps,
-        pitch_rate_radps: x.pitch_rate_radps,
-        controls: ControlTerms::new(&model.aero, u),
-    };
+    let dynamic_pressure_pa = 0.5 * atm.density_kgpm3 * x.airspeed_mps * x.airspeed_mps;
+    let mach = x.airspeed_mps / atm.speed_of_sound_mps;
+    let inputs = AeroInputs::at(x, dynamic_pressure_pa, mach, ControlTerms::new(&model.aero, u));
     let lift = aero::lift_before_lag(&model.aero, &inputs);
     aero::forces(&model.aero, &inputs, &lift, alpha_dot)
 }
@@ -413,15 +407,8 @@ proptest! {
         let model = &*MODEL;
         let atm = env::evaluate(x.altitude_m, &model.environment).atmosphere;
         let mach = x.airspeed_mps / atm.speed_of_sound_mps;
-        let inputs = AeroInputs {
-            dynamic_pressure_pa: 0.5 * atm.density_kgpm3 * x.airspeed_mps.powi(2),
-            mach,
-            true_airspeed_mps: x.airspeed_mps,
-            alpha_rad: x.alpha_rad,
-            roll_rate_radps: x.roll_rate_radps,
-            pitch_rate_radps: x.pitch_rate_radps,
-            controls: ControlTerms::new(&model.aero, &u),
-        };
+        let dynamic_pressure_pa = 0.5 * atm.density_kgpm3 * x.airspeed_mps.powi(2);
+        let inputs = AeroInputs::at(&x, dynamic_pressure_pa, mach, ControlTerms::new(&model.aero, &u));
         let lift = aero::lift_before_lag(&model.aero, &inputs);
         let a_w = lift_slope::wing_lift_slope_per_rad(8.0, mach, lift_slope::section_slope_ratio(0.1));
         let flap_lift = lift.wing_lift_coefficient - a_w * x.alpha_rad;

@@ -11,8 +11,8 @@ use skyfleet::step::{self, FlightStatus, Health, Lane};
 use skyfleet::trim::closed_form_level_trim;
 
 fn transport() -> FlightModel {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/transport.toml")).unwrap();
-    FlightModel::new(&AircraftDefinition::from_toml_str(&text, "transport.toml").unwrap()).unwrap()
+    let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/transport.toml"));
+    FlightModel::new(&AircraftDefinition::from_file(path).expect("shipped aircraft loads")).expect("valid aircraft")
 }
 
 /// 45 aircraft (not a multiple of the 8 lanes): a dispersed cruise, plus one in the

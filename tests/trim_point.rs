@@ -82,15 +82,7 @@ fn assert_level_trim_residuals(e: &Evaluation, scale: f64) {
 
 /// Wing and tail slopes from the aerodynamics phase 1 at an evaluation's flight condition.
 fn slopes(model: &FlightModel, x: &State, u: &Controls, e: &Evaluation) -> (f64, f64) {
-    let inputs = AeroInputs {
-        dynamic_pressure_pa: e.outputs.dynamic_pressure_pa,
-        mach: e.outputs.mach,
-        true_airspeed_mps: x.airspeed_mps,
-        alpha_rad: x.alpha_rad,
-        roll_rate_radps: x.roll_rate_radps,
-        pitch_rate_radps: x.pitch_rate_radps,
-        controls: ControlTerms::new(&model.aero, u),
-    };
+    let inputs = AeroInputs::at(x, e.outputs.dynamic_pressure_pa, e.outputs.mach, ControlTerms::new(&model.aero, u));
     let lift = aero::lift_before_lag(&model.aero, &inputs);
     (lift.wing_slope_per_rad, lift.tail_slope_per_rad)
 }

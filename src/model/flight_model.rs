@@ -192,15 +192,7 @@ impl FlightModel {
         environment: &FlightEnvironment,
         trig: &FlightPathTrig,
     ) -> (AeroOutputs, f64) {
-        let inputs = AeroInputs {
-            dynamic_pressure_pa: environment.dynamic_pressure_pa,
-            mach: environment.mach,
-            true_airspeed_mps: x.airspeed_mps,
-            alpha_rad: x.alpha_rad,
-            roll_rate_radps: x.roll_rate_radps,
-            pitch_rate_radps: x.pitch_rate_radps,
-            controls: u.aero,
-        };
+        let inputs = AeroInputs::at(x, environment.dynamic_pressure_pa, environment.mach, u.aero);
         let lift = aero::lift_before_lag(&self.aero, &inputs);
         let alpha_dot_radps = motion::alpha_dot_closed_form(
             x.pitch_rate_radps,

@@ -13,7 +13,7 @@ pub mod lift_distribution;
 pub mod lift_slope;
 
 use super::aircraft::{AircraftDefinition, DownwashLag, DragLift};
-use super::state::Controls;
+use super::state::{Controls, State};
 
 /// Everything of the aerodynamics that does not depend on the flight state, computed once
 /// per aircraft.
@@ -167,6 +167,22 @@ pub struct AeroInputs {
     pub roll_rate_radps: f64,
     pub pitch_rate_radps: f64,
     pub controls: ControlTerms,
+}
+
+impl AeroInputs {
+    /// The inputs at state x, given the environment's Q and M_N and the step's control terms.
+    #[inline(always)]
+    pub fn at(x: &State, dynamic_pressure_pa: f64, mach: f64, controls: ControlTerms) -> Self {
+        AeroInputs {
+            dynamic_pressure_pa,
+            mach,
+            true_airspeed_mps: x.airspeed_mps,
+            alpha_rad: x.alpha_rad,
+            roll_rate_radps: x.roll_rate_radps,
+            pitch_rate_radps: x.pitch_rate_radps,
+            controls,
+        }
+    }
 }
 
 /// Control deflections after clamping to the aircraft's limits.
