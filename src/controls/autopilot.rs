@@ -315,6 +315,9 @@ impl Default for ControlScaling {
 
 /// An angle wrapped to (−π, π].
 pub fn wrap_pi(angle_rad: f64) -> f64 {
-    let wrapped = angle_rad.rem_euclid(std::f64::consts::TAU);
-    if wrapped > std::f64::consts::PI { wrapped - std::f64::consts::TAU } else { wrapped }
+    use std::f64::consts::TAU;
+    // f64::rem_euclid without its fmod when |angle| < 2π, where fmod returns the angle itself.
+    let remainder = if angle_rad.abs() < TAU { angle_rad } else { angle_rad % TAU };
+    let wrapped = if remainder < 0.0 { remainder + TAU } else { remainder };
+    if wrapped > std::f64::consts::PI { wrapped - TAU } else { wrapped }
 }
