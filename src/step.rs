@@ -148,13 +148,9 @@ impl LaneKernel for StepBatch<'_, '_> {
 /// transcendental terms in lanes ([`StateTerms::for_lanes`]), then each aircraft's blocks.
 #[inline(always)]
 fn advance_batch_lanes(integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
-    let mut states = [State::default(); LANES];
-    let mut prepared = [PreparedControls::default(); LANES];
-    for lane in 0..LANES {
-        states[lane] = *batch[lane].state;
-        prepared[lane] = batch[lane].model.prepare(batch[lane].controls);
-    }
+    let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
     let models: [&FlightModel; LANES] = std::array::from_fn(|lane| batch[lane].model);
+    let prepared = FlightModel::prepare_lanes(models, std::array::from_fn(|lane| batch[lane].controls));
     let next = integrator::step_lanes(integrator, &states, dt_s, &mut BatchRates { models: &models, prepared: &prepared });
     let mut changed = 0;
     for (lane, next) in batch.iter_mut().zip(&next) {

@@ -33,6 +33,11 @@ fn fleet(model: &FlightModel) -> Vec<(State, Controls, Health)> {
         let health = if index == 3 { Health { status: FlightStatus::Landed, ..Health::default() } } else { Health::default() };
         fleet.insert(7 * index + 3, (state, trim.controls, health));
     }
+    // Deflected surfaces (the control terms' sines run in lanes too), some beyond the limits.
+    for (index, (_, controls, _)) in fleet.iter_mut().enumerate().filter(|(index, _)| index % 3 == 1) {
+        controls.aileron_rad = 0.02 * (index as f64 - 20.0);
+        controls.flap_rad = if index % 2 == 0 { 0.15 } else { -0.03 * index as f64 };
+    }
     fleet
 }
 
@@ -122,4 +127,27 @@ fn autopilot_airspeed_lanes_give_the_scalar_conversion_bits() {
     let tas = SpeedTarget::new(SpeedSpec::Cas(130.0)).true_airspeed_mps(&atmosphere);
     let back = skyfleet::model::airspeed::airspeeds(tas, &atmosphere).calibrated_airspeed_mps;
     assert!((back - 130.0).abs() < 1e-9, "CAS round trip {back}");
+}
+
+#[test]
+fn model_evaluation_lanes_give_the_scalar_bits() {
+    use skyfleet::maths::lanes::{LANES, run_on};
+    use skyfleet::model::PhysicsLanes;
+    let model = transport();
+    let fleet = fleet(&model);
+    let deflected = fleet.iter().filter(|(_, u, _)| u.aileron_rad != 0.0 && u.flap_rad != 0.0).count();
+    assert!(deflected >= 10, "{deflected} aircraft with deflected ailerons and flaps");
+    for set in InstructionSet::ALL.into_iter().filter(|set| set.is_available()) {
+        for batch in fleet.chunks_exact(LANES) {
+            let lanes = run_on(set, PhysicsLanes {
+                models: [&model; LANES],
+                states: std::array::from_fn(|lane| &batch[lane].0),
+                controls: std::array::from_fn(|lane| &batch[lane].1),
+            });
+            for (lane, (x, u, _)) in batch.iter().enumerate() {
+                // Debug prints every f64 exactly (shortest round trip), NaN and −0 included.
+                assert_eq!(format!("{:?}", lanes[lane]), format!("{:?}", model.physics(x, u)), "{} lane {lane}", set.name());
+            }
+        }
+    }
 }

@@ -10,7 +10,7 @@ use super::environment::{self, AltitudeTerms, EnvironmentOptions, EnvironmentOut
 use super::motion::{self, FlightPathTrig, Interface, MotionConstants};
 use super::propulsion::{self, EngineDefinition, PropulsionInputs, PropulsionOutputs};
 use super::state::{Controls, State};
-use crate::maths::lanes::LANES;
+use crate::maths::lanes::{LANES, LaneKernel};
 
 /// One aircraft, ready to evaluate: the definition's numbers with every state-independent
 /// quantity precomputed.
@@ -88,6 +88,26 @@ impl StateTerms {
     }
 }
 
+/// G (eq 1.80) of [`LANES`] aircraft as a kernel for [`crate::maths::lanes::run_on`]: their
+/// state terms in vector lanes, then each aircraft's blocks. Lane by lane bit-identical to
+/// [`FlightModel::physics`].
+pub struct PhysicsLanes<'a> {
+    pub models: [&'a FlightModel; LANES],
+    pub states: [&'a State; LANES],
+    pub controls: [&'a Controls; LANES],
+}
+
+impl LaneKernel for PhysicsLanes<'_> {
+    type Output = [Physics; LANES];
+    #[inline(always)]
+    fn run(self) -> [Physics; LANES] {
+        let states = self.states.map(|state| *state);
+        let terms = StateTerms::for_lanes(&states);
+        let prepared = FlightModel::prepare_lanes(self.models, self.controls);
+        std::array::from_fn(|lane| self.models[lane].physics_with_terms(&states[lane], &prepared[lane], &terms[lane]))
+    }
+}
+
 /// One full evaluation: y and ẋ.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Evaluation {
@@ -120,6 +140,14 @@ impl FlightModel {
             aero: ControlTerms::new(&self.aero, u),
             engine_speed_demand: propulsion::speed_demand(u.fuel_demand),
         }
+    }
+
+    /// [`Self::prepare`] of [`LANES`] aircraft, the deflections' sines in vector lanes;
+    /// lane by lane the same bits.
+    #[inline(always)]
+    pub fn prepare_lanes(models: [&FlightModel; LANES], controls: [&Controls; LANES]) -> [PreparedControls; LANES] {
+        let aero = ControlTerms::for_lanes(models.map(|model| &model.aero), controls);
+        std::array::from_fn(|lane| PreparedControls { aero: aero[lane], engine_speed_demand: propulsion::speed_demand(controls[lane].fuel_demand) })
     }
 
     /// G (eq 1.80), SPEC_NOTES §4 steps 1–13.

@@ -21,6 +21,6 @@ pub mod state;
 pub mod thrust_lapse;
 
 pub use aircraft::{AircraftDefinition, AircraftError};
-pub use flight_model::{Evaluation, FlightEnvironment, FlightModel, Outputs, Physics, PreparedControls, StateTerms};
+pub use flight_model::{Evaluation, FlightEnvironment, FlightModel, Outputs, Physics, PhysicsLanes, PreparedControls, StateTerms};
 pub use motion::Interface;
 pub use state::{Controls, State};

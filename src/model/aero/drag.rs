@@ -43,12 +43,15 @@ pub fn control_drag_factor(chord_ratio: f64, span_fraction: f64) -> f64 {
 }
 
 /// Eq 1.68: ΔC_D = 1.7 (c_F/c)^1.38 (S_F/S) sin²δ, with the factor from
-/// [`control_drag_factor`]. Even in δ.
+/// [`control_drag_factor`]. Even in δ. The sine comes from the maths seam, so a batch of
+/// aircraft can take it in vector lanes ([`control_drag_from_sine`]) with the same bits.
 #[inline]
 pub fn control_drag_coefficient(drag_factor: f64, deflection_rad: f64) -> f64 {
-    if deflection_rad == 0.0 {
-        return 0.0; // the common case (surface neutral) without a libm call
-    }
-    let s = deflection_rad.sin();
-    drag_factor * s * s
+    control_drag_from_sine(drag_factor, crate::maths::sin_cos(deflection_rad).0)
+}
+
+/// Eq 1.68 with sin δ given.
+#[inline(always)]
+pub fn control_drag_from_sine(drag_factor: f64, deflection_sine: f64) -> f64 {
+    drag_factor * deflection_sine * deflection_sine
 }

@@ -14,6 +14,7 @@ pub mod lift_slope;
 
 use super::aircraft::{AircraftDefinition, DownwashLag, DragLift};
 use super::state::{Controls, State};
+use crate::maths::lanes::{self, LANES};
 
 /// Everything of the aerodynamics that does not depend on the flight state, computed once
 /// per aircraft.
@@ -209,15 +210,49 @@ impl ControlTerms {
     /// Clamps the deflections to the aircraft's limits and evaluates the control factors.
     #[inline]
     pub fn new(constants: &AeroConstants, controls: &Controls) -> Self {
-        let c = constants;
-        let flap_rad = limited(controls.flap_rad, c.flap.max_deflection_rad);
-        let aileron_rad = limited(controls.aileron_rad, c.aileron.max_deflection_rad);
-        ControlTerms {
+        let deflections = Deflections::limited(constants, controls);
+        let sine = |deflection_rad: f64| crate::maths::sin_cos(deflection_rad).0;
+        deflections.terms(constants, sine(deflections.flap_rad), sine(deflections.aileron_rad))
+    }
+
+    /// [`Self::new`] of [`LANES`] aircraft with the sines in vector lanes; lane by lane the
+    /// same bits.
+    #[inline(always)]
+    pub fn for_lanes(constants: [&AeroConstants; LANES], controls: [&Controls; LANES]) -> [Self; LANES] {
+        let deflections: [Deflections; LANES] = std::array::from_fn(|lane| Deflections::limited(constants[lane], controls[lane]));
+        let (flap_sines, _) = lanes::sin_cos(&deflections.map(|d| d.flap_rad));
+        let (aileron_sines, _) = lanes::sin_cos(&deflections.map(|d| d.aileron_rad));
+        std::array::from_fn(|lane| deflections[lane].terms(constants[lane], flap_sines[lane], aileron_sines[lane]))
+    }
+}
+
+/// The surface deflections after the aircraft's limits, rad.
+#[derive(Clone, Copy, Debug)]
+struct Deflections {
+    tail_rad: f64,
+    flap_rad: f64,
+    aileron_rad: f64,
+}
+
+impl Deflections {
+    #[inline(always)]
+    fn limited(c: &AeroConstants, controls: &Controls) -> Self {
+        Deflections {
             tail_rad: limited(controls.tail_rad, c.tail_max_deflection_rad),
-            flap_lift_per_slope: controls::flap_lift_increment(1.0, c.flap.effectiveness, flap_rad, c.flap.span_integral),
-            aileron_roll_per_slope: controls::aileron_roll_increment(1.0, c.aileron.effectiveness, aileron_rad, c.aileron.span_integral),
-            control_drag_coefficient: drag::control_drag_coefficient(c.flap.drag_factor, flap_rad)
-                + drag::control_drag_coefficient(c.aileron.drag_factor, aileron_rad),
+            flap_rad: limited(controls.flap_rad, c.flap.max_deflection_rad),
+            aileron_rad: limited(controls.aileron_rad, c.aileron.max_deflection_rad),
+        }
+    }
+
+    /// The control factors of eqs 1.68 and 1.72, given sin δ_F and sin δ_A.
+    #[inline(always)]
+    fn terms(&self, c: &AeroConstants, flap_sine: f64, aileron_sine: f64) -> ControlTerms {
+        ControlTerms {
+            tail_rad: self.tail_rad,
+            flap_lift_per_slope: controls::flap_lift_increment(1.0, c.flap.effectiveness, self.flap_rad, c.flap.span_integral),
+            aileron_roll_per_slope: controls::aileron_roll_increment(1.0, c.aileron.effectiveness, self.aileron_rad, c.aileron.span_integral),
+            control_drag_coefficient: drag::control_drag_from_sine(c.flap.drag_factor, flap_sine)
+                + drag::control_drag_from_sine(c.aileron.drag_factor, aileron_sine),
         }
     }
 }
