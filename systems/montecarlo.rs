@@ -1,7 +1,9 @@
 //! Monte Carlo outcome tracking: each sample's [`OutcomeTracker`] follows its flight step by
-//! step (after the events set has seen the step), and a [`FanRecorder`] samples altitude and
-//! airspeed of a few samples for the trajectory fan. Both run in `FlightSet::Events` after
-//! `collect_events` (which writes the `Status` they read).
+//! step, and a [`FanRecorder`] samples altitude and airspeed of a few samples for the
+//! trajectory fan. The trackers follow each chunk of samples inside the Motion set's pass,
+//! right after the chunk's step ([`TrackingStep::follow`], called by
+//! `motion::integrate_fleet`): a separate pass would read every sample's state again from
+//! memory. The fan recorder runs in `FlightSet::Events` after `collect_events`.
 //!
 //! Every step (cheap): altitude extremes, distance flown ∫V dt (trapezoid), first times at
 //! altitude, heading and airspeed targets, extremes of state variables. Every
@@ -10,7 +12,7 @@
 //! used) and the autopilot airspeed target in its own terms (CAS, TAS or Mach).
 
 use bevy_ecs::prelude::*;
-use rayon::prelude::*;
+use smallvec::SmallVec;
 
 use super::components::*;
 use super::events::collect_events;
@@ -18,7 +20,8 @@ use super::fleet::Fleet;
 use super::schedule::FlightSet;
 use crate::controls::autopilot::wrap_pi;
 use crate::model::airspeed::SpeedTarget;
-use crate::model::{Controls, FlightModel, State};
+use crate::maths::lanes::{InstructionSet, LANES, run_on};
+use crate::model::{Controls, FlightModel, Physics, PhysicsLanes, State};
 use crate::step::{FlightStatus, Health};
 
 /// What a watch measures.
@@ -63,6 +66,7 @@ impl Watch {
         Watch { kind, value: 0.0, tolerance: 0.0, after_s: 0.0, result: f64::NAN }
     }
 
+    #[inline(always)]
     fn update(&mut self, x: &State, time_s: f64) {
         let reached = |error: f64, watch: &Watch| watch.result.is_nan() && time_s >= watch.after_s && error.abs() <= watch.tolerance;
         match self.kind {
@@ -76,6 +80,10 @@ impl Watch {
     }
 }
 
+/// Watches a tracker holds without a heap allocation: the three autopilot targets and one
+/// declared outcome.
+pub const INLINE_WATCHES: usize = 4;
+
 /// A sample's outcomes so far (SI units, radians).
 #[derive(Component, Clone, Debug, PartialEq)]
 pub struct OutcomeTracker {
@@ -87,7 +95,8 @@ pub struct OutcomeTracker {
     pub max_mach: f64,
     pub fuel_used_kg: f64,
     pub distance_m: f64,
-    pub watches: Vec<Watch>,
+    /// The sample's watches, inline up to [`INLINE_WATCHES`].
+    pub watches: SmallVec<[Watch; INLINE_WATCHES]>,
     last_time_s: f64,
     last_airspeed_mps: f64,
     last_fuel_flow_kgps: f64,
@@ -106,7 +115,7 @@ impl OutcomeTracker {
             max_mach: f64::NAN,
             fuel_used_kg: 0.0,
             distance_m: 0.0,
-            watches,
+            watches: watches.into_iter().collect(),
             last_time_s: 0.0,
             last_airspeed_mps: x.airspeed_mps,
             last_fuel_flow_kgps: f64::NAN,
@@ -120,8 +129,16 @@ impl OutcomeTracker {
 
     /// Follows one step: the state after it (`x`), the controls held during it, its health.
     pub fn update(&mut self, model: &FlightModel, x: &State, u: &Controls, health: &Health, step_end_s: f64, evaluate: bool) {
+        if let Some(time_s) = self.follow_step(x, health, step_end_s, evaluate) {
+            self.evaluate(model, x, u, time_s);
+        }
+    }
+
+    /// The every-step part of [`Self::update`]; returns the time of the model evaluation
+    /// the step calls for (an evaluation step, or the step the aircraft stopped), if any.
+    fn follow_step(&mut self, x: &State, health: &Health, step_end_s: f64, evaluate: bool) -> Option<f64> {
         if self.done {
-            return;
+            return None;
         }
         let stopped = health.status != FlightStatus::Flying;
         let time_s = if stopped { health.status_time_s.min(step_end_s) } else { step_end_s };
@@ -131,15 +148,19 @@ impl OutcomeTracker {
         self.min_altitude_m = self.min_altitude_m.min(x.altitude_m);
         self.max_altitude_m = self.max_altitude_m.max(x.altitude_m);
         self.watches.iter_mut().for_each(|w| w.update(x, time_s));
-        if evaluate || stopped {
-            self.evaluate(model, x, u, time_s);
-        }
         self.done = stopped;
+        (evaluate || stopped).then_some(time_s)
     }
 
-    /// One model evaluation: load factor, Mach, fuel flow and the airspeed target.
+    /// One model evaluation.
     fn evaluate(&mut self, model: &FlightModel, x: &State, u: &Controls, time_s: f64) {
-        let outputs = model.physics(x, u).outputs;
+        self.record(model, x, &model.physics(x, u), time_s);
+    }
+
+    /// Takes in one model evaluation G at x: load factor, Mach, fuel flow and the airspeed
+    /// target.
+    fn record(&mut self, model: &FlightModel, x: &State, physics: &Physics, time_s: f64) {
+        let outputs = &physics.outputs;
         let load_factor = outputs.aero.lift_n / (model.motion.mass_kg * outputs.environment.gravity_mps2);
         self.max_load_factor = self.max_load_factor.max(load_factor);
         self.min_load_factor = self.min_load_factor.min(load_factor);
@@ -151,9 +172,12 @@ impl OutcomeTracker {
         self.last_fuel_flow_kgps = fuel_flow;
         self.last_evaluated_s = time_s;
         for watch in &mut self.watches {
-            if let WatchKind::SpeedTarget(speed) = watch.kind {
+            if let WatchKind::SpeedTarget(speed) = watch.kind
+                && watch.result.is_nan()
+                && time_s >= watch.after_s
+            {
                 let target = speed.true_airspeed_mps(&outputs.environment.atmosphere);
-                if watch.result.is_nan() && time_s >= watch.after_s && (x.airspeed_mps - target).abs() <= watch.tolerance {
+                if (x.airspeed_mps - target).abs() <= watch.tolerance {
                     watch.result = time_s;
                 }
             }
@@ -167,37 +191,81 @@ pub struct TrackerSettings {
     pub evaluate_every: u64,
 }
 
-/// Updates every sample's tracker after the step (parallel over the fleet's worker pool).
-pub fn track_outcomes(
-    clock: Res<SimClock>,
-    models: Res<ModelTable>,
-    workers: Res<WorkerPool>,
-    settings: Res<TrackerSettings>,
-    mut query: Query<(&FlightState, &ControlInputs, &Aircraft, &Status, &mut OutcomeTracker)>,
-) {
-    let step_end_s = (clock.step_index + 1) as f64 * clock.dt_s;
-    let evaluate = (clock.step_index + 1).is_multiple_of(settings.evaluate_every.max(1));
-    let kernel = |(state, controls, aircraft, status, tracker): (&FlightState, &ControlInputs, &Aircraft, &Status, &mut OutcomeTracker)| {
-        let model = &models.0[aircraft.model.0 as usize];
-        tracker.update(model, &state.0, &controls.0, &status.health, step_end_s, evaluate);
-    };
-    let tables = query.contiguous_iter_mut().expect("tracked components use table storage");
-    for (states, controls, aircraft, statuses, mut trackers) in tables {
-        let trackers = trackers.bypass_change_detection();
-        match &workers.pool {
-            Some(pool) if trackers.len() >= workers.parallel_threshold => pool.install(|| {
-                (states.par_iter(), controls.par_iter(), aircraft.par_iter(), statuses.par_iter(), trackers.par_iter_mut())
-                    .into_par_iter()
-                    .with_min_len(workers.chunk_size)
-                    .for_each(kernel)
-            }),
-            _ => states
-                .iter()
-                .zip(controls)
-                .zip(aircraft)
-                .zip(statuses)
-                .zip(trackers.iter_mut())
-                .for_each(|((((s, c), a), h), t)| kernel((s, c, a, h, t))),
+impl Default for TrackerSettings {
+    fn default() -> Self {
+        TrackerSettings { evaluate_every: 1 }
+    }
+}
+
+/// One step as the trackers see it: when it ends, and whether it is an evaluation step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackingStep {
+    pub step_end_s: f64,
+    pub evaluate: bool,
+}
+
+impl TrackingStep {
+    /// The step the clock is about to take.
+    pub fn at(clock: &SimClock, settings: &TrackerSettings) -> Self {
+        let step = clock.step_index + 1;
+        TrackingStep { step_end_s: step as f64 * clock.dt_s, evaluate: step.is_multiple_of(settings.evaluate_every.max(1)) }
+    }
+
+    /// Updates the trackers of a run of samples after their step, [`LANES`] at a time so
+    /// that an evaluation step computes the eight model evaluations' terms in vector lanes.
+    /// Every tracker ends with the bits [`OutcomeTracker::update`] gives it.
+    pub fn follow(&self, rows: &TrackedRows<'_>, trackers: &mut [OutcomeTracker]) {
+        let set = InstructionSet::detected();
+        for (batch, trackers) in trackers.chunks_mut(LANES).enumerate() {
+            let first = batch * LANES;
+            let mut evaluations = [None; LANES];
+            for (lane, tracker) in trackers.iter_mut().enumerate() {
+                let (state, health) = (&rows.states[first + lane].0, &rows.statuses[first + lane].health);
+                evaluations[lane] = tracker.follow_step(state, health, self.step_end_s, self.evaluate);
+            }
+            let due = evaluations.iter().enumerate().filter_map(|(lane, time)| Some((lane, (*time)?)));
+            if trackers.len() < LANES {
+                for (lane, time_s) in due {
+                    trackers[lane].evaluate(rows.model(first + lane), rows.state(first + lane), rows.controls(first + lane), time_s);
+                }
+            } else if evaluations.iter().any(Option::is_some) {
+                let physics = run_on(set, rows.physics_lanes(first));
+                for (lane, time_s) in due {
+                    trackers[lane].record(rows.model(first + lane), rows.state(first + lane), &physics[lane], time_s);
+                }
+            }
+        }
+    }
+}
+
+/// The rows of one table a run of trackers follows: index by index the same aircraft.
+pub struct TrackedRows<'a> {
+    pub models: &'a [FlightModel],
+    pub states: &'a [FlightState],
+    pub controls: &'a [ControlInputs],
+    pub aircraft: &'a [Aircraft],
+    pub statuses: &'a [Status],
+}
+
+impl TrackedRows<'_> {
+    fn model(&self, row: usize) -> &FlightModel {
+        &self.models[self.aircraft[row].model.0 as usize]
+    }
+
+    fn state(&self, row: usize) -> &State {
+        &self.states[row].0
+    }
+
+    fn controls(&self, row: usize) -> &Controls {
+        &self.controls[row].0
+    }
+
+    /// The model evaluations of rows `first..first + LANES`, as a lane kernel.
+    fn physics_lanes(&self, first: usize) -> PhysicsLanes<'_> {
+        PhysicsLanes {
+            models: std::array::from_fn(|lane| self.model(first + lane)),
+            states: std::array::from_fn(|lane| self.state(first + lane)),
+            controls: std::array::from_fn(|lane| self.controls(first + lane)),
         }
     }
 }
@@ -228,11 +296,11 @@ pub fn record_fan(clock: Res<SimClock>, mut fan: ResMut<FanRecorder>, query: Que
     }
 }
 
-/// Adds the tracker and fan systems to a fleet's schedule (resources must be inserted) and
-/// checks that the schedule still builds without ambiguity.
+/// Adds the fan recorder to a fleet's schedule (its resources must be inserted; the trackers
+/// need no system of their own) and checks that the schedule still builds without ambiguity.
 pub fn add_montecarlo_systems(fleet: &mut Fleet) -> Result<(), String> {
     let mut schedule = std::mem::take(fleet.schedule_mut());
-    schedule.add_systems((track_outcomes, record_fan).in_set(FlightSet::Events).after(collect_events));
+    schedule.add_systems(record_fan.in_set(FlightSet::Events).after(collect_events));
     let world = fleet.world_mut();
     let built = schedule.initialize(world).map_err(|e| e.to_string(schedule.graph(), world));
     *fleet.schedule_mut() = schedule;

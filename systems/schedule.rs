@@ -24,8 +24,9 @@ pub enum FlightSet {
     /// `EnvironmentOut`, `AirDataOut`; writes `AeroOut`.
     Aerodynamics,
     /// Motion: captures `MotionOutputs` on observation ticks, then the fused integrator steps
-    /// every flying aircraft (all blocks, every stage, one pass over the data). Reads
-    /// `ControlInputs`, `ModelRef`; writes `FlightState`, `Status`, `PendingChanges`.
+    /// every flying aircraft (all blocks, every stage, one pass over the data) and, in the
+    /// same pass, Monte Carlo samples' trackers follow the step. Reads `ControlInputs`,
+    /// `ModelRef`; writes `FlightState`, `Status`, `PendingChanges`, `OutcomeTracker`.
     Motion,
     /// Turns status and validity changes into `EventLog` entries. Reads `Status`,
     /// `FlightState`; writes `ReportedHealth`, `EventLog`.

@@ -151,3 +151,36 @@ fn model_evaluation_lanes_give_the_scalar_bits() {
         }
     }
 }
+
+#[test]
+fn trackers_followed_in_lanes_end_with_the_bits_of_one_by_one_updates() {
+    use skyfleet::systems::montecarlo::{OutcomeTracker, TrackedRows, TrackerSettings, TrackingStep, Watch, WatchKind};
+    use skyfleet::systems::{Aircraft, AircraftId, ControlInputs, FlightState, ModelRef, SimClock, Status};
+    let model = transport();
+    let mut fleet = fleet(&model);
+    let watches = || vec![Watch::time_to(WatchKind::Altitude, 9000.0, 0.5, 0.0), Watch::extreme(WatchKind::Max(1))];
+    let mut one_by_one: Vec<_> = fleet.iter().map(|(x, u, _)| OutcomeTracker::new(&model, x, u, watches())).collect();
+    let mut followed = one_by_one.clone();
+    let aircraft: Vec<_> = (0..fleet.len() as u32).map(|id| Aircraft { id: AircraftId(id), model: ModelRef(0) }).collect();
+    let mut clock = SimClock { step_index: 0, dt_s: 0.01, integrator: Integrator::Rk4, observe_every: 0 };
+    for step_index in 0..300 {
+        clock.step_index = step_index;
+        for (x, u, h) in fleet.iter_mut() {
+            step::advance(&model, Integrator::Rk4, 0.01, clock.time_s(), x, u, h);
+        }
+        let tracking = TrackingStep::at(&clock, &TrackerSettings { evaluate_every: 7 });
+        let states: Vec<_> = fleet.iter().map(|(x, _, _)| FlightState(*x)).collect();
+        let controls: Vec<_> = fleet.iter().map(|(_, u, _)| ControlInputs(*u)).collect();
+        let statuses: Vec<_> = fleet.iter().map(|(_, _, h)| Status { health: *h, ..Status::default() }).collect();
+        let rows = TrackedRows { models: &[model], states: &states, controls: &controls, aircraft: &aircraft, statuses: &statuses };
+        tracking.follow(&rows, &mut followed);
+        for (tracker, (x, u, h)) in one_by_one.iter_mut().zip(&fleet) {
+            tracker.update(&model, x, u, h, tracking.step_end_s, tracking.evaluate);
+        }
+    }
+    assert!(followed.iter().any(|t| t.max_load_factor.is_finite() && t.fuel_used_kg > 0.0), "the trackers evaluated the model");
+    assert!(followed.iter().filter(|t| t.watches[0].result.is_finite()).count() < fleet.len(), "not every watch fired");
+    for (index, (lanes, scalar)) in followed.iter().zip(&one_by_one).enumerate() {
+        assert_eq!(format!("{lanes:?}"), format!("{scalar:?}"), "sample {index}");
+    }
+}
