@@ -1,0 +1,164 @@
+//! `skyfleet montecarlo` and `skyfleet merge` end to end on the shipped studies: each study
+//! flies a small sample count from the command line and writes its files with the values its
+//! flight must give; two shards merged by `skyfleet merge` equal one run byte for byte.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use mcap::read::{MessageStream, Summary};
+use skyfleet::model::airspeed::{self, SpeedSpec};
+use skyfleet::model::environment;
+
+const SAMPLES: usize = 24;
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("skyfleet-mc-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Runs the CLI; returns its stdout, failing the test with stderr if it fails.
+fn skyfleet(args: &[&str]) -> String {
+    let output = Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).output().expect("runs");
+    assert!(output.status.success(), "skyfleet {args:?}: {}", String::from_utf8_lossy(&output.stderr));
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+/// Flies `scenes/studies/{study}.toml` with [`SAMPLES`] samples into a fresh folder.
+fn fly(study: &str, extra: &[&str]) -> PathBuf {
+    let out = out_dir(&format!("{study}{}", extra.join("").replace('/', "of")));
+    let scene = format!("scenes/studies/{study}.toml");
+    let samples = SAMPLES.to_string();
+    let mut args = vec!["montecarlo", scene.as_str(), "--samples", samples.as_str(), "--threads", "2", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let stdout = skyfleet(&args);
+    if extra.is_empty() {
+        assert!(stdout.contains(&format!("{SAMPLES} samples ({SAMPLES} flown)")), "{stdout}");
+    }
+    out
+}
+
+/// outcomes.csv as columns by name (empty cells are NaN), checking one row per sample.
+fn columns(folder: &Path) -> HashMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(folder.join("outcomes.csv")).expect("outcomes.csv written");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    assert_eq!(header[..2], ["sample", "status"]);
+    let rows: Vec<Vec<&str>> = lines.map(|line| line.split(',').collect()).collect();
+    assert_eq!(rows.len(), SAMPLES, "one row per sample");
+    let value = |cell: &str| if cell.is_empty() { f64::NAN } else { cell.parse().unwrap_or(f64::NAN) };
+    header.iter().enumerate().map(|(k, name)| (name.to_string(), rows.iter().map(|row| value(row[k])).collect())).collect()
+}
+
+fn all_within(values: &[f64], low: f64, high: f64, what: &str) {
+    assert!(values.iter().all(|v| (low..=high).contains(v)), "{what} outside [{low}, {high}]: {values:?}");
+}
+
+/// summary.json (against the table it summarises), plots and the watch recording.
+fn check_files(folder: &Path, outcomes: &HashMap<String, Vec<f64>>) {
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(folder.join("summary.json")).unwrap()).expect("summary.json parses");
+    assert_eq!((summary["samples"].as_u64(), summary["rows"].as_u64()), (Some(SAMPLES as u64), Some(SAMPLES as u64)));
+    let statistics = summary["outcomes"].as_array().expect("outcome statistics");
+    assert!(statistics.len() >= 5, "{summary}");
+    for entry in statistics {
+        let name = entry["name"].as_str().unwrap();
+        let values: Vec<f64> = outcomes[name].iter().copied().filter(|v| v.is_finite()).collect();
+        assert_eq!(entry["count"].as_u64(), Some(values.len() as u64), "{name} count");
+        if values.is_empty() {
+            continue;
+        }
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        let (low, high) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        let close = |key: &str, value: f64| {
+            let stated = entry[key].as_f64().unwrap();
+            assert!((stated - value).abs() <= 1e-9 * value.abs().max(1.0), "{name} {key}: summary {stated}, table {value}");
+        };
+        close("mean", mean);
+        close("min", low);
+        close("max", high);
+    }
+    let plots: Vec<String> = std::fs::read_dir(folder.join("plots")).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+    for extension in [".png", ".svg"] {
+        for fan in ["fan_altitude", "fan_airspeed"] {
+            assert!(plots.contains(&format!("{fan}{extension}")), "{fan}{extension}: {plots:?}");
+        }
+        let histograms = plots.iter().filter(|p| p.starts_with("hist_") && p.ends_with(extension)).count();
+        assert!(histograms >= 5, "{histograms} histograms {extension}: {plots:?}");
+    }
+    let recording = std::fs::read(folder.join("watch.mcap")).expect("watch.mcap written");
+    let index = Summary::read(&recording).expect("summary reads").expect("a finished file has a summary");
+    assert!(!index.channels.is_empty());
+    let messages = MessageStream::new(&recording).expect("starts with magic").map(|m| m.expect("message reads")).count();
+    assert!(messages > 100, "{messages} messages");
+}
+
+#[test]
+fn climb_study_captures_both_altitudes_at_the_climb_rate_limit() {
+    let folder = fly("climb_10km_mc", &[]);
+    let outcomes = columns(&folder);
+    check_files(&folder, &outcomes);
+    // 8 → 9 km and 8 → 10 km at no more than 8 m/s take at least 125 s and 250 s; the
+    // vertical-speed slew and the capture add a few seconds.
+    all_within(&outcomes["time_to_9000_m_s"], 125.0, 140.0, "time to 9000 m");
+    all_within(&outcomes["time_to_altitude_target_s"], 250.0, 300.0, "time to 10 000 m");
+    all_within(&outcomes["final_altitude_m"], 9995.0, 10_005.0, "final altitude (the ±5 m promise)");
+    all_within(&outcomes["fuel_used_kg"], 1.0, 1000.0, "fuel used");
+    // Distance ∫V dt over 300 s at 130 m/s CAS: between the true airspeeds of that CAS at
+    // 8 km and at 10 km (±1 % for the speed hold's transients).
+    let tas_at = |altitude_m: f64| {
+        let atmosphere = environment::evaluate(altitude_m, &Default::default()).atmosphere;
+        airspeed::true_airspeed_mps(SpeedSpec::Cas(130.0), &atmosphere)
+    };
+    all_within(&outcomes["distance_flown_m"], 0.99 * 300.0 * tas_at(8000.0), 1.01 * 300.0 * tas_at(10_000.0), "distance flown");
+    let heavier_is_slower = {
+        let (mass, time) = (&outcomes["aircraft.bizjet.mass_kg"], &outcomes["time_to_altitude_target_s"]);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (mass_mean, time_mean) = (mean(mass), mean(time));
+        mass.iter().zip(time).map(|(m, t)| (m - mass_mean) * (t - time_mean)).sum::<f64>() > 0.0
+    };
+    assert!(heavier_is_slower, "heavier samples capture later");
+}
+
+#[test]
+fn glide_study_lands_every_sample_at_its_glide_ratio() {
+    let folder = fly("glide_drag_mc", &[]);
+    let outcomes = columns(&folder);
+    check_files(&folder, &outcomes);
+    let contact = &outcomes["ground_contact_time_s"];
+    all_within(contact, 300.0, 450.0, "ground contact time");
+    // The straight glide from 3000 m covers (L/D)·3000 m; the path is the ground distance.
+    for (north, flown) in outcomes["final_north_m"].iter().zip(&outcomes["distance_flown_m"]) {
+        assert!((12.0 * 3000.0..22.0 * 3000.0).contains(north), "range {north} m");
+        assert!(flown >= north && flown / north < 1.01, "path {flown} m against range {north} m");
+    }
+}
+
+#[test]
+fn turn_study_rolls_out_on_the_new_heading() {
+    let folder = fly("turn_timing_mc", &[]);
+    let outcomes = columns(&folder);
+    check_files(&folder, &outcomes);
+    all_within(&outcomes["final_heading_deg"], 89.5, 90.5, "final heading (the ±0.5° promise)");
+    all_within(&outcomes["max_bank_deg"], 29.5, 30.0 + 1e-9, "largest bank (the 30° limit)");
+    // Held at 30° of bank the load factor reaches 1/cos 30° = 1.1547.
+    all_within(&outcomes["max_load_factor"], 1.15, 1.4, "largest load factor");
+    let roll_in = &outcomes["fleet[0].autopilot.schedule[0].at_s"];
+    let reached = &outcomes["time_to_heading_target_s"];
+    assert!(roll_in.iter().zip(reached).all(|(start, end)| end > start), "the heading is reached after the roll-in");
+}
+
+#[test]
+fn two_shards_merged_from_the_command_line_equal_one_run() {
+    let whole = fly("turn_timing_mc", &["--no-plots", "--no-record", "--quiet"]);
+    let first = fly("turn_timing_mc", &["--shard", "0/2", "--no-plots", "--no-record", "--quiet"]);
+    let second = fly("turn_timing_mc", &["--shard", "1/2", "--no-plots", "--no-record", "--quiet"]);
+    let merged = out_dir("merged");
+    skyfleet(&["merge", first.to_str().unwrap(), second.to_str().unwrap(), "--out", merged.to_str().unwrap(), "--no-plots", "--quiet"]);
+    for file in ["outcomes.csv", "summary.json"] {
+        let (one, two) = (std::fs::read(whole.join(file)).unwrap(), std::fs::read(merged.join(file)).unwrap());
+        assert!(one == two, "{file} of the merged shards differs from the single run");
+    }
+    let rows = |folder: &Path| std::fs::read_to_string(folder.join("outcomes.csv")).unwrap().lines().count() - 1;
+    assert_eq!((rows(&first), rows(&second)), (SAMPLES / 2, SAMPLES / 2));
+}
