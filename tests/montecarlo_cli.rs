@@ -1,6 +1,7 @@
 //! `skyfleet montecarlo` and `skyfleet merge` end to end on the shipped studies: each study
 //! flies a small sample count from the command line and writes its files with the values its
-//! flight must give; two shards merged by `skyfleet merge` equal one run byte for byte.
+//! flight must give; two shards merged by `skyfleet merge` equal one run byte for byte; the
+//! climb study's throughput yardstick is its nominal flight and `bench --scene` times it.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -161,4 +162,30 @@ fn two_shards_merged_from_the_command_line_equal_one_run() {
     }
     let rows = |folder: &Path| std::fs::read_to_string(folder.join("outcomes.csv")).unwrap().lines().count() - 1;
     assert_eq!((rows(&first), rows(&second)), (SAMPLES / 2, SAMPLES / 2));
+}
+
+#[test]
+fn the_throughput_yardstick_flies_the_climb_studys_nominal_flight() {
+    // climb_10km_fleet.toml is the study's nominal flight as a 10 000-aircraft fleet:
+    // everything from [simulation] to the autopilot is the study's, but the count.
+    let section = |path: &str| {
+        let text = std::fs::read_to_string(path).unwrap();
+        let start = text.find("[simulation]").expect("a [simulation] table");
+        let end = text.find("[monte_carlo]").unwrap_or(text.len());
+        text[start..end].trim().replace("count = 10000", "count = 1")
+    };
+    assert_eq!(section("scenes/studies/climb_10km_fleet.toml"), section("scenes/studies/climb_10km_mc.toml"));
+    // `bench --scene` times the engine on that fleet, autopilots included.
+    let stdout = skyfleet(&["bench", "--scene", "scenes/studies/climb_10km_fleet.toml", "--steps", "20", "--threads", "2", "--json"]);
+    let report: serde_json::Value = serde_json::from_str(&stdout).expect("one JSON object");
+    assert_eq!((report["aircraft"].as_u64(), report["steps"].as_u64(), report["threads"].as_u64()), (Some(10_000), Some(20), Some(2)));
+    assert_eq!((report["integrator"].as_str(), report["dt_s"].as_f64()), (Some("rk4"), Some(0.01)));
+    let rate = report["aircraft_steps_per_s"].as_f64().unwrap();
+    assert!(rate > 0.0 && (rate * report["ns_per_aircraft_step"].as_f64().unwrap() * 1e-9 - 1.0).abs() < 1e-9, "{report}");
+    // The scene brings its own aircraft and step: the open-loop bench's options conflict.
+    let output = Command::new(env!("CARGO_BIN_EXE_skyfleet"))
+        .args(["bench", "--scene", "scenes/studies/climb_10km_fleet.toml", "--aircraft-file", "scenes/aircraft/bizjet.toml"])
+        .output()
+        .unwrap();
+    assert!(!output.status.success() && String::from_utf8_lossy(&output.stderr).contains("cannot be used with"));
 }

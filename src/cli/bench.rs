@@ -19,10 +19,10 @@ pub struct BenchArgs {
     aircraft: usize,
     /// Steps to time (after a warm-up of 5 % of them, at least 2).
     #[arg(long, default_value_t = 200)]
-    steps: u64,
+    pub(super) steps: u64,
     /// Worker threads (exactly this many).
     #[arg(long, default_value_t = 2)]
-    threads: usize,
+    pub(super) threads: usize,
     #[arg(long, value_enum, default_value_t = Integrator::Rk4)]
     integrator: Integrator,
     /// Fixed step, s.
@@ -36,11 +36,16 @@ pub struct BenchArgs {
     no_baseline: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
-    json: bool,
+    pub(super) json: bool,
     /// Also time the same run recorded to this MCAP file (fleet 10 Hz, first 16 aircraft at
     /// 50 Hz) and report the logging overhead and bytes per aircraft-sample.
     #[arg(long)]
     record: Option<PathBuf>,
+    /// Time the engine on this scene's fleet instead: its aircraft, initial conditions,
+    /// control plans and autopilots, dt and integrator (no plain-loop baseline: the plain
+    /// loop flies held controls).
+    #[arg(long, conflicts_with_all = ["aircraft", "aircraft_file", "integrator", "dt", "no_baseline", "record"])]
+    pub(super) scene: Option<PathBuf>,
 }
 
 /// One timed run.
@@ -52,6 +57,9 @@ struct Timing {
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if args.aircraft == 0 || args.steps == 0 || args.threads == 0 {
         return Err(CliError::input("--aircraft, --steps and --threads must be at least 1"));
+    }
+    if let Some(scene) = &args.scene {
+        return super::bench_scene::run(args, scene);
     }
     let definition = AircraftDefinition::from_file(&args.aircraft_file).map_err(|e| CliError::input(e.to_string()))?;
     let model = FlightModel::new(&definition).map_err(|e| CliError::input(e.to_string()))?;
@@ -76,7 +84,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-fn warmup_steps(args: &BenchArgs) -> u64 {
+pub(super) fn warmup_steps(args: &BenchArgs) -> u64 {
     (args.steps / 20).max(2)
 }
 
@@ -159,7 +167,7 @@ fn report(args: &BenchArgs, ecs: &Timing, plain: Option<&Timing>) {
 }
 
 /// Resident set size of this process, bytes (Linux /proc; 0 where unavailable).
-fn resident_bytes() -> usize {
+pub(super) fn resident_bytes() -> usize {
     let statm = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
     let pages: usize = statm.split_whitespace().nth(1).and_then(|v| v.parse().ok()).unwrap_or(0);
     pages * 4096

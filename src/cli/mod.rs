@@ -3,6 +3,7 @@
 mod atmosphere;
 mod bench;
 mod bench_record;
+mod bench_scene;
 mod inspect;
 mod linearize;
 mod merge;
