@@ -189,3 +189,38 @@ fn the_throughput_yardstick_flies_the_climb_studys_nominal_flight() {
         .unwrap();
     assert!(!output.status.success() && String::from_utf8_lossy(&output.stderr).contains("cannot be used with"));
 }
+
+#[test]
+fn an_interrupted_study_finishes_its_recording_and_writes_no_outcomes() {
+    use skyfleet::record::inspect::inspect_bytes;
+    use std::time::{Duration, Instant};
+    let out = out_dir("interrupted");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_skyfleet"))
+        .args(["montecarlo", "scenes/studies/climb_10km_mc.toml", "--samples", "2000", "--threads", "2", "--quiet", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("skyfleet runs");
+    // Signal once the recording has flushed a second of flight (the study flies 300 s).
+    let part = out.join("watch.mcap.part");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !std::fs::read(&part).ok().and_then(|bytes| inspect_bytes(&bytes).ok()).is_some_and(|i| i.duration_s() >= 1.0) {
+        assert!(child.try_wait().unwrap().is_none(), "the study ended before it was signalled");
+        assert!(Instant::now() < deadline, "nothing flushed to {}", part.display());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SAFETY: kill(2) on our own child's pid.
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted at t =") && stderr.contains("no outcomes written"), "{stderr}");
+    let recording = std::fs::read(out.join("watch.mcap")).expect("the recording was finished and renamed");
+    assert!(!part.exists());
+    let info = inspect_bytes(&recording).expect("reads");
+    assert!(info.duration_s() >= 1.0 && info.duration_s() < 299.0, "{} s recorded", info.duration_s());
+    assert!(Summary::read(&recording).unwrap().is_some(), "a complete file with its summary");
+    assert!(MessageStream::new(&recording).unwrap().all(|m| m.is_ok()));
+    assert!(!out.join("outcomes.csv").exists() && !out.join("summary.json").exists(), "no outcomes of an unfinished study");
+}

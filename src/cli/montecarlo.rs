@@ -5,6 +5,8 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use super::CliError;
+use super::run::EXIT_INTERRUPTED;
+use crate::record::interrupt::InterruptFlag;
 use crate::montecarlo::files::summary_table;
 use crate::montecarlo::{MonteCarloError, RunOptions, Shard, Study, plots};
 use crate::scene;
@@ -51,19 +53,22 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(CliError::input)?.unwrap_or(Shard::WHOLE);
     std::fs::create_dir_all(&args.out).map_err(|e| CliError::input(format!("cannot create {}: {e}", args.out.display())))?;
     let record = (!args.no_record && !study.section.watch.is_empty()).then(|| args.out.join("watch.mcap"));
-    let options = RunOptions { shard, record, ..RunOptions::new(threads) };
+    let interrupt = InterruptFlag::install().map_err(|e| CliError::input(format!("cannot install the signal handler: {e}")))?;
+    let options = RunOptions { shard, record, interrupt: Some(interrupt), ..RunOptions::new(threads) };
     let range = shard.range(study.section.samples);
     let bar = progress_bar(args.quiet, study.scene.steps(), range.end - range.start);
-    let results = study
-        .run(&options, &mut |done, _| {
-            if let Some(bar) = bar.as_ref().filter(|_| done % 16 == 0) {
-                bar.set_position(done);
-            }
-        })
-        .map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?;
+    let flown = study.run(&options, &mut |done, _| {
+        if let Some(bar) = bar.as_ref().filter(|_| done % 16 == 0) {
+            bar.set_position(done);
+        }
+    });
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
+    let results = flown.map_err(|e| {
+        let exit_code = if matches!(e, MonteCarloError::Interrupted { .. }) { EXIT_INTERRUPTED } else { 1 };
+        CliError { message: e.to_string(), exit_code }
+    })?;
     let table = results.table();
     let summary = table.write(&args.out, shard).map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?;
     let mut plotted = 0;

@@ -40,6 +40,10 @@ pub enum MonteCarloError {
     Merge(String),
     #[error("plot {path}: {message}")]
     Plot { path: String, message: String },
+    /// Stopped by SIGINT/SIGTERM at a step boundary: the watch recording (if any) is
+    /// finished and readable; no outcomes exist, because no sample reached the end.
+    #[error("interrupted at t = {time_s:.2} s of {duration_s:.2} s; {}no outcomes written", recording.as_ref().map_or(String::new(), |path| format!("{path} is complete; ")))]
+    Interrupted { time_s: f64, duration_s: f64, recording: Option<String> },
 }
 
 /// Part `index` of `count` of a study: the contiguous samples

@@ -16,7 +16,7 @@ use super::{MonteCarloError, Shard};
 use crate::controls::ControlPlan;
 use crate::controls::autopilot::ControlScaling;
 use crate::model::{AircraftDefinition, FlightModel, State};
-use crate::record::{self, RecordingConfig};
+use crate::record::{self, RecordingConfig, interrupt::InterruptFlag};
 use crate::scene::format::{FleetGroup, Output, SceneFile};
 use crate::scene::{KeyPath, Scene, SceneError, build, validate};
 use crate::step::FlightStatus;
@@ -57,12 +57,14 @@ pub struct RunOptions {
     /// Fewest samples for which stepping goes parallel, and samples per task (the engine's
     /// defaults when `None`; tests lower them to exercise the parallel path on small studies).
     pub parallel: Option<(usize, usize)>,
+    /// Polled between steps: once set, the study stops and finishes its recording.
+    pub interrupt: Option<InterruptFlag>,
 }
 
 impl RunOptions {
-    /// The whole study on `threads` threads, unrecorded.
+    /// The whole study on `threads` threads, unrecorded, not interruptible.
     pub fn new(threads: usize) -> Self {
-        RunOptions { threads, shard: super::Shard::WHOLE, record: None, parallel: None }
+        RunOptions { threads, shard: super::Shard::WHOLE, record: None, parallel: None, interrupt: None }
     }
 }
 
@@ -249,12 +251,19 @@ impl Study {
         let build_s = started.elapsed().as_secs_f64();
         let steps = self.scene.steps();
         let flying = Instant::now();
-        for step in 1..=steps {
+        let interrupted = || options.interrupt.as_ref().is_some_and(InterruptFlag::is_set);
+        let mut flown_steps = 0;
+        while flown_steps < steps && !interrupted() {
             fleet.step();
-            progress(step, steps);
+            flown_steps += 1;
+            progress(flown_steps, steps);
         }
         let fly_s = flying.elapsed().as_secs_f64();
         let recording = recorder.map(|r| r.finish()).transpose().map_err(|e| MonteCarloError::Record(e.to_string()))?;
+        if flown_steps < steps {
+            let recording = recording.map(|r| r.path.display().to_string());
+            return Err(MonteCarloError::Interrupted { time_s: fleet.time_s(), duration_s: self.scene.file.simulation.duration_s, recording });
+        }
         let timing = Timing { build_s, fly_s, aircraft: flown.len(), steps };
         Ok(self.results(&mut fleet, options.shard, range.start, setups, &flown, timing, recording))
     }
