@@ -224,3 +224,27 @@ fn an_interrupted_study_finishes_its_recording_and_writes_no_outcomes() {
     assert!(MessageStream::new(&recording).unwrap().all(|m| m.is_ok()));
     assert!(!out.join("outcomes.csv").exists() && !out.join("summary.json").exists(), "no outcomes of an unfinished study");
 }
+
+#[test]
+fn check_validates_the_monte_carlo_section_of_a_study() {
+    let studies = ["climb_10km_mc", "glide_drag_mc", "turn_timing_mc"].map(|s| format!("scenes/studies/{s}.toml"));
+    let mut args = vec!["check"];
+    args.extend(studies.iter().map(String::as_str));
+    let stdout = skyfleet(&args);
+    assert_eq!(stdout.lines().filter(|line| line.contains(": ok (") && line.contains("; study: ")).count(), 3, "{stdout}");
+    assert!(stdout.contains("climb_10km_mc.toml: ok (1 groups, 1 aircraft, 30000 steps of 0.01 s; study: 10000 samples, 4 dispersions)"), "{stdout}");
+    // A misspelt dispersion path is found by check, with its position, before any flying.
+    let aircraft = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/bizjet.toml");
+    let text = std::fs::read_to_string("scenes/studies/climb_10km_mc.toml").unwrap();
+    let bad = text.replace("../aircraft/bizjet.toml", aircraft).replace("\"aircraft.bizjet.mass_kg\"", "\"aircraft.bizjet.mass_kgg\"");
+    let folder = out_dir("check");
+    std::fs::create_dir_all(&folder).unwrap();
+    let path = folder.join("bad_study.toml");
+    std::fs::write(&path, &bad).unwrap();
+    let line = bad.lines().position(|l| l.contains("mass_kgg")).unwrap() + 1;
+    let output = Command::new(env!("CARGO_BIN_EXE_skyfleet")).arg("check").arg(&path).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{stderr}");
+    let expected = format!("{}:{line}:8: monte_carlo.dispersion[0].path: `aircraft.bizjet.mass_kgg`: no field `mass_kgg`", path.display());
+    assert!(stderr.contains(&expected) && stderr.contains("mass_kg,"), "{stderr}");
+}

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
+use crate::montecarlo::Study;
 use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, snapshot::RecordingPlan};
 use crate::scene::{self, GroupSetup, Scene};
 use crate::systems::controls::PlanEntry;
@@ -47,19 +48,22 @@ pub struct CheckArgs {
     scenes: Vec<PathBuf>,
 }
 
-/// `skyfleet check`: validates (and trims) every scene without flying.
+/// `skyfleet check`: validates (and trims) every scene without flying; a scene with a
+/// `[monte_carlo]` section is also validated as a study (dispersion paths, distributions,
+/// outcomes), as `skyfleet montecarlo` would before flying.
 pub fn check(args: &CheckArgs) -> Result<(), CliError> {
     for path in &args.scenes {
         let scene = scene::load(path).map_err(|e| CliError::input(e.to_string()))?;
         let groups = scene.groups().map_err(|e| CliError::input(e.to_string()))?;
-        println!(
-            "{}: ok ({} groups, {} aircraft, {} steps of {} s)",
-            path.display(),
-            groups.len(),
-            scene.aircraft_count(),
-            scene.steps(),
-            scene.file.simulation.dt_s
-        );
+        let summary = format!("{} groups, {} aircraft, {} steps of {} s", groups.len(), scene.aircraft_count(), scene.steps(), scene.file.simulation.dt_s);
+        let study = match scene.file.monte_carlo.is_some() {
+            true => {
+                let study = Study::from_scene(scene).map_err(|e| CliError::input(e.to_string()))?;
+                format!("; study: {} samples, {} dispersions", study.section.samples, study.section.dispersion.len())
+            }
+            false => String::new(),
+        };
+        println!("{}: ok ({summary}{study})", path.display());
     }
     Ok(())
 }
