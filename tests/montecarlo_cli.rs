@@ -151,17 +151,23 @@ fn turn_study_rolls_out_on_the_new_heading() {
 
 #[test]
 fn two_shards_merged_from_the_command_line_equal_one_run() {
-    let whole = fly("turn_timing_mc", &["--no-plots", "--no-record", "--quiet"]);
-    let first = fly("turn_timing_mc", &["--shard", "0/2", "--no-plots", "--no-record", "--quiet"]);
-    let second = fly("turn_timing_mc", &["--shard", "1/2", "--no-plots", "--no-record", "--quiet"]);
+    // The climb study's fan holds 200 samples: with 24 samples in two shards, the merged fan
+    // must gather both shards' samples in index order.
+    let whole = fly("climb_10km_mc", &["--no-record", "--quiet"]);
+    let first = fly("climb_10km_mc", &["--shard", "0/2", "--no-plots", "--no-record", "--quiet"]);
+    let second = fly("climb_10km_mc", &["--shard", "1/2", "--no-plots", "--no-record", "--quiet"]);
     let merged = out_dir("merged");
-    skyfleet(&["merge", first.to_str().unwrap(), second.to_str().unwrap(), "--out", merged.to_str().unwrap(), "--no-plots", "--quiet"]);
-    for file in ["outcomes.csv", "summary.json"] {
+    skyfleet(&["merge", first.to_str().unwrap(), second.to_str().unwrap(), "--out", merged.to_str().unwrap(), "--quiet"]);
+    let files = ["outcomes.csv", "summary.json", "fan.json", "plots/fan_altitude.svg", "plots/fan_airspeed.png", "plots/hist_fuel_used_kg.svg"];
+    for file in files {
         let (one, two) = (std::fs::read(whole.join(file)).unwrap(), std::fs::read(merged.join(file)).unwrap());
         assert!(one == two, "{file} of the merged shards differs from the single run");
     }
     let rows = |folder: &Path| std::fs::read_to_string(folder.join("outcomes.csv")).unwrap().lines().count() - 1;
     assert_eq!((rows(&first), rows(&second)), (SAMPLES / 2, SAMPLES / 2));
+    let fan: serde_json::Value = serde_json::from_slice(&std::fs::read(merged.join("fan.json")).unwrap()).unwrap();
+    let samples: Vec<u64> = fan["samples"].as_array().unwrap().iter().map(|s| s.as_u64().unwrap()).collect();
+    assert_eq!(samples, (0..SAMPLES as u64).collect::<Vec<_>>(), "every sample, in order");
 }
 
 #[test]

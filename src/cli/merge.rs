@@ -1,11 +1,12 @@
 //! `skyfleet merge DIR... --out DIR`: the shards of one study combined into the outcome
-//! table and statistics a single run gives (byte for byte), with the histograms.
+//! table, statistics and trajectory fan a single run gives (byte for byte), with the plots.
 
 use std::path::PathBuf;
 
 use super::CliError;
 use crate::montecarlo::files::{OutcomeTable, summary_table};
-use crate::montecarlo::{Shard, plots};
+use crate::montecarlo::fan::{FAN_FILE, Fan};
+use crate::montecarlo::{MonteCarloError, Shard, plots};
 
 #[derive(clap::Args, Debug)]
 pub struct MergeArgs {
@@ -15,7 +16,7 @@ pub struct MergeArgs {
     /// Folder of the merged outcomes.csv, summary.json and plots/.
     #[arg(long)]
     out: PathBuf,
-    /// Do not draw the histograms.
+    /// Do not draw the histograms and fans.
     #[arg(long)]
     no_plots: bool,
     /// No table.
@@ -24,15 +25,29 @@ pub struct MergeArgs {
 }
 
 pub fn run(args: &MergeArgs) -> Result<(), CliError> {
-    let parts = args.folders.iter().map(|folder| OutcomeTable::read(folder)).collect::<Result<Vec<_>, _>>().map_err(|e| CliError::input(e.to_string()))?;
-    let merged = OutcomeTable::merge(parts).map_err(|e| CliError::input(e.to_string()))?;
-    let summary = merged.write(&args.out, Shard::WHOLE).map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?;
+    let input = |e: MonteCarloError| CliError::input(e.to_string());
+    let output = |e: MonteCarloError| CliError { message: e.to_string(), exit_code: 1 };
+    let parts = args.folders.iter().map(|folder| OutcomeTable::read(folder)).collect::<Result<Vec<_>, _>>().map_err(input)?;
+    let merged = OutcomeTable::merge(parts).map_err(input)?;
+    let fans = args.folders.iter().map(|folder| Fan::read(folder)).collect::<Result<Option<Vec<_>>, _>>().map_err(input)?;
+    let fan = fans.map(Fan::merge).transpose().map_err(input)?;
+    let summary = merged.write(&args.out, Shard::WHOLE).map_err(output)?;
+    if let Some(fan) = &fan {
+        fan.write(&args.out).map_err(output)?;
+    }
     if !args.no_plots {
-        plots::histograms(&merged, &args.out.join("plots")).map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?;
+        let folder = args.out.join("plots");
+        plots::histograms(&merged, &folder).map_err(output)?;
+        if let Some(fan) = &fan {
+            plots::fans(fan, &folder).map_err(output)?;
+        }
     }
     if !args.quiet {
         print!("{}", summary_table(&summary));
         println!("merged {} folders, {} samples into {}", args.folders.len(), merged.rows.len(), args.out.display());
+        if fan.is_none() {
+            println!("  no trajectory fan: a folder has no {FAN_FILE}");
+        }
     }
     Ok(())
 }

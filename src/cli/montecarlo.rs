@@ -71,6 +71,7 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     })?;
     let table = results.table();
     let summary = table.write(&args.out, shard).map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?;
+    results.fan.write(&args.out).map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?;
     let mut plotted = 0;
     if !args.no_plots {
         let folder = args.out.join("plots");
@@ -101,7 +102,7 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     for (index, message) in &results.rejections {
         println!("  sample {index} not flown: {message}");
     }
-    println!("wrote {}/outcomes.csv, summary.json and {plotted} plot files{}", args.out.display(), match &results.recording {
+    println!("wrote {}/outcomes.csv, summary.json, fan.json and {plotted} plot files{}", args.out.display(), match &results.recording {
         Some(r) => format!(", {} ({} bytes)", r.path.display(), r.bytes),
         None => String::new(),
     });

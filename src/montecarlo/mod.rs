@@ -10,9 +10,11 @@
 //! - [`study`]: checking a scene, building the samples, flying them.
 //! - [`stats`]: count, mean, std, min, percentiles (type 7), max.
 //! - [`files`]: `outcomes.csv`, `summary.json`, merging shards.
+//! - [`fan`]: the trajectory fan's data, `fan.json`, merging shards' fans.
 //! - [`plots`]: histograms and trajectory fans (PNG and SVG).
 
 pub mod dispersion;
+pub mod fan;
 pub mod files;
 pub mod outcomes;
 pub mod paths;

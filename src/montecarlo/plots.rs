@@ -15,7 +15,7 @@ use plotters::style::FontStyle;
 use super::MonteCarloError;
 use super::files::OutcomeTable;
 use super::stats::percentile_sorted;
-use super::study::Fan;
+use super::fan::Fan;
 
 const SIZE: (u32, u32) = (900, 560);
 

@@ -9,6 +9,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::dispersion::{Distribution, Sampler, cholesky};
+use super::fan::Fan;
 use super::outcomes::OutcomeSet;
 use super::paths::{self, Target};
 use super::spec::{DispersionSpec, DistributionKind, MonteCarloSection};
@@ -76,15 +77,6 @@ pub struct SampleRow {
     pub status: String,
     pub inputs: Vec<f64>,
     pub outcomes: Vec<f64>,
-}
-
-/// Altitude and airspeed of the fan's samples: `times_s`, then [time][slot] values.
-#[derive(Clone, Debug, Default)]
-pub struct Fan {
-    pub samples: Vec<u64>,
-    pub times_s: Vec<f64>,
-    pub altitude_m: Vec<f32>,
-    pub airspeed_mps: Vec<f32>,
 }
 
 /// What flying a study (or one shard of it) gave.
@@ -383,6 +375,7 @@ impl Study {
             })
             .collect();
         let fan = Fan {
+            fan_samples: self.section.fan_samples,
             samples: flown[..fan_recorder.entities.len()].to_vec(),
             times_s: fan_recorder.times_s,
             altitude_m: fan_recorder.altitude_m,
