@@ -254,3 +254,26 @@ fn check_validates_the_monte_carlo_section_of_a_study() {
     let expected = format!("{}:{line}:8: monte_carlo.dispersion[0].path: `aircraft.bizjet.mass_kgg`: no field `mass_kgg`", path.display());
     assert!(stderr.contains(&expected) && stderr.contains("mass_kg,"), "{stderr}");
 }
+
+#[test]
+fn a_study_in_a_log_reports_progress_every_tenth_with_an_eta() {
+    let run = |quiet: bool| {
+        let out = out_dir(&format!("progress{quiet}"));
+        let mut command = Command::new(env!("CARGO_BIN_EXE_skyfleet"));
+        command.args(["montecarlo", "scenes/studies/turn_timing_mc.toml", "--samples", "24", "--no-plots", "--no-record", "--out"]).arg(&out);
+        if quiet {
+            command.arg("--quiet");
+        }
+        let output = command.output().unwrap();
+        assert!(output.status.success());
+        String::from_utf8_lossy(&output.stderr).lines().filter(|line| line.starts_with("progress:")).map(str::to_string).collect::<Vec<_>>()
+    };
+    // stderr is a pipe here, as in a batch job's log: one line per 10 % of the 12 000 steps.
+    let lines = run(false);
+    assert_eq!(lines.len(), 10, "{lines:?}");
+    for (k, line) in lines.iter().enumerate() {
+        let expected = format!("progress: {:>3}% ({}/12000 steps, × 24 samples, t = {}.00 s, ETA ", 10 * (k + 1), 1200 * (k + 1), 12 * (k + 1));
+        assert!(line.starts_with(&expected) && line.ends_with(" s)"), "{line}");
+    }
+    assert!(run(true).is_empty(), "--quiet says nothing");
+}

@@ -1,11 +1,10 @@
 //! `skyfleet montecarlo SCENE`: fly a study (or one shard of it) and write its outcome table,
 //! statistics, plots and the watch list's recording into one folder.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use super::CliError;
-use super::run::EXIT_INTERRUPTED;
+use super::run::{EXIT_INTERRUPTED, Progress};
 use crate::record::interrupt::InterruptFlag;
 use crate::montecarlo::files::summary_table;
 use crate::montecarlo::{MonteCarloError, RunOptions, Shard, Study, plots};
@@ -56,15 +55,10 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     let interrupt = InterruptFlag::install().map_err(|e| CliError::input(format!("cannot install the signal handler: {e}")))?;
     let options = RunOptions { shard, record, interrupt: Some(interrupt), ..RunOptions::new(threads) };
     let range = shard.range(study.section.samples);
-    let bar = progress_bar(args.quiet, study.scene.steps(), range.end - range.start);
-    let flown = study.run(&options, &mut |done, _| {
-        if let Some(bar) = bar.as_ref().filter(|_| done % 16 == 0) {
-            bar.set_position(done);
-        }
-    });
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
-    }
+    let dt_s = study.scene.file.simulation.dt_s;
+    let progress = Progress::new(study.scene.steps(), args.quiet, &format!("× {} samples, ", range.end - range.start));
+    let flown = study.run(&options, &mut |done, _| progress.update(done, done as f64 * dt_s));
+    progress.finish();
     let results = flown.map_err(|e| {
         let exit_code = if matches!(e, MonteCarloError::Interrupted { .. }) { EXIT_INTERRUPTED } else { 1 };
         CliError { message: e.to_string(), exit_code }
@@ -107,14 +101,4 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
         None => String::new(),
     });
     Ok(())
-}
-
-/// A progress bar with ETA on a terminal (over steps), none otherwise.
-fn progress_bar(quiet: bool, steps: u64, samples: u64) -> Option<indicatif::ProgressBar> {
-    (!quiet && std::io::stderr().is_terminal()).then(|| {
-        let bar = indicatif::ProgressBar::new(steps);
-        let template = format!("{{bar:40}} {{pos}}/{{len}} steps × {samples} samples  {{per_sec}}  ETA {{eta}}");
-        bar.set_style(indicatif::ProgressStyle::with_template(&template).unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
-        bar
-    })
 }

@@ -185,7 +185,7 @@ struct Flown {
 
 /// Steps the fleet, with a progress bar on a terminal and plain lines otherwise.
 fn fly(fleet: &mut Fleet, steps: u64, interrupt: &InterruptFlag, quiet: bool, mut trace: Option<&mut Trace>) -> Flown {
-    let progress = Progress::new(steps, quiet);
+    let progress = Progress::new(steps, quiet, "");
     let start = Instant::now();
     let mut done = 0;
     while done < steps && !interrupt.is_set() {
@@ -203,15 +203,19 @@ fn fly(fleet: &mut Fleet, steps: u64, interrupt: &InterruptFlag, quiet: bool, mu
     Flown { steps: done, simulated_s: fleet.time_s(), wall_s: start.elapsed().as_secs_f64(), interrupted: done < steps }
 }
 
-/// Progress: indicatif on a terminal, a line every 10 % otherwise, nothing when quiet.
-struct Progress {
+/// Progress: indicatif on a terminal, a line every 10 % with an ETA otherwise (a log file, a
+/// batch job), nothing when quiet.
+pub(super) struct Progress {
     bar: Option<indicatif::ProgressBar>,
     steps: u64,
     plain: bool,
+    /// Said before the simulated time (e.g. how many samples each step flies).
+    note: String,
+    started: Instant,
 }
 
 impl Progress {
-    fn new(steps: u64, quiet: bool) -> Self {
+    pub(super) fn new(steps: u64, quiet: bool, note: &str) -> Self {
         let terminal = std::io::stderr().is_terminal();
         let bar = (terminal && !quiet).then(|| {
             let bar = indicatif::ProgressBar::new(steps);
@@ -220,21 +224,23 @@ impl Progress {
             bar.set_style(style);
             bar
         });
-        Progress { bar, steps, plain: !terminal && !quiet }
+        Progress { bar, steps, plain: !terminal && !quiet, note: note.to_string(), started: Instant::now() }
     }
 
-    fn update(&self, done: u64, time_s: f64) {
+    pub(super) fn update(&self, done: u64, time_s: f64) {
+        let steps = self.steps.max(1);
         if let Some(bar) = &self.bar {
             if done % 64 == 0 || done == self.steps {
                 bar.set_position(done);
-                bar.set_message(format!("t = {time_s:.1} s"));
+                bar.set_message(format!("{}t = {time_s:.1} s", self.note));
             }
-        } else if self.plain && (done * 10 / self.steps.max(1)) != ((done - 1) * 10 / self.steps.max(1)) {
-            eprintln!("progress: {:>3}% ({done}/{} steps, t = {time_s:.2} s)", done * 100 / self.steps.max(1), self.steps);
+        } else if self.plain && done > 0 && (done * 10 / steps) != ((done - 1) * 10 / steps) {
+            let remaining_s = self.started.elapsed().as_secs_f64() / done as f64 * (self.steps.saturating_sub(done)) as f64;
+            eprintln!("progress: {:>3}% ({done}/{} steps, {}t = {time_s:.2} s, ETA {remaining_s:.0} s)", done * 100 / steps, self.steps, self.note);
         }
     }
 
-    fn finish(&self) {
+    pub(super) fn finish(&self) {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
