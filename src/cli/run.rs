@@ -56,12 +56,11 @@ pub fn check(args: &CheckArgs) -> Result<(), CliError> {
         let scene = scene::load(path).map_err(|e| CliError::input(e.to_string()))?;
         let groups = scene.groups().map_err(|e| CliError::input(e.to_string()))?;
         let summary = format!("{} groups, {} aircraft, {} steps of {} s", groups.len(), scene.aircraft_count(), scene.steps(), scene.file.simulation.dt_s);
-        let study = match scene.file.monte_carlo.is_some() {
-            true => {
-                let study = Study::from_scene(scene).map_err(|e| CliError::input(e.to_string()))?;
-                format!("; study: {} samples, {} dispersions", study.section.samples, study.section.dispersion.len())
-            }
-            false => String::new(),
+        let study = if scene.file.monte_carlo.is_some() {
+            let study = Study::from_scene(scene).map_err(|e| CliError::input(e.to_string()))?;
+            format!("; study: {} samples, {} dispersions", study.section.samples, study.section.dispersion.len())
+        } else {
+            String::new()
         };
         println!("{}: ok ({summary}{study})", path.display());
     }
