@@ -1,7 +1,9 @@
 //! `skyfleet montecarlo` and `skyfleet merge` end to end on the shipped studies: each study
 //! flies a small sample count from the command line and writes its files with the values its
-//! flight must give; two shards merged by `skyfleet merge` equal one run byte for byte; the
-//! climb study's throughput yardstick is its nominal flight and `bench --scene` times it.
+//! flight must give; two shards merged by `skyfleet merge` equal one run byte for byte (fan
+//! included); Ctrl-C leaves a complete recording and no outcomes; `check` validates a study's
+//! section; a study in a log reports progress; the climb study's throughput yardstick is its
+//! nominal flight and `bench --scene` times it.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
