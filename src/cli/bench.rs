@@ -49,9 +49,30 @@ pub struct BenchArgs {
 }
 
 /// One timed run.
-struct Timing {
-    aircraft_steps_per_s: f64,
-    bytes_per_aircraft: f64,
+pub(super) struct Timing {
+    pub(super) aircraft_steps_per_s: f64,
+    pub(super) bytes_per_aircraft: f64,
+}
+
+/// Runs a warm-up, then times `args.steps` calls of `step` over `aircraft` aircraft; bytes
+/// per aircraft are the resident-set growth since `before` (read before the fleet was built).
+pub(super) fn time_steps(args: &BenchArgs, aircraft: usize, before: usize, mut step: impl FnMut()) -> Timing {
+    (0..warmup_steps(args)).for_each(|_| step());
+    let start = Instant::now();
+    (0..args.steps).for_each(|_| step());
+    let seconds = start.elapsed().as_secs_f64();
+    let bytes = resident_bytes().saturating_sub(before) as f64;
+    Timing { aircraft_steps_per_s: (aircraft as f64 * args.steps as f64) / seconds, bytes_per_aircraft: bytes / aircraft.max(1) as f64 }
+}
+
+/// One line of the text report.
+pub(super) fn print_timing(label: &str, timing: &Timing) {
+    println!(
+        "{label:<11}: {:>7.2} M aircraft-steps/s  {:>7.1} ns/aircraft-step  {:>6.0} bytes/aircraft",
+        timing.aircraft_steps_per_s / 1e6,
+        1e9 / timing.aircraft_steps_per_s,
+        timing.bytes_per_aircraft
+    );
 }
 
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
@@ -84,7 +105,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-pub(super) fn warmup_steps(args: &BenchArgs) -> u64 {
+fn warmup_steps(args: &BenchArgs) -> u64 {
     (args.steps / 20).max(2)
 }
 
@@ -94,12 +115,7 @@ fn time_ecs(args: &BenchArgs, model: FlightModel, fleet: &[(State, Controls)]) -
     let mut engine = Fleet::new(config).map_err(|e| CliError::input(e.to_string()))?;
     let model_ref = engine.add_model(model);
     engine.spawn(fleet.iter().map(|(state, controls)| (model_ref, *state, *controls)));
-    engine.run(warmup_steps(args));
-    let start = Instant::now();
-    engine.run(args.steps);
-    let seconds = start.elapsed().as_secs_f64();
-    let bytes = resident_bytes().saturating_sub(before) as f64;
-    Ok(Timing { aircraft_steps_per_s: (fleet.len() as f64 * args.steps as f64) / seconds, bytes_per_aircraft: bytes / fleet.len() as f64 })
+    Ok(time_steps(args, fleet.len(), before, || engine.step()))
 }
 
 fn time_plain(args: &BenchArgs, model: FlightModel, fleet: &[(State, Controls)]) -> Timing {
@@ -108,16 +124,7 @@ fn time_plain(args: &BenchArgs, model: FlightModel, fleet: &[(State, Controls)])
     for (state, controls) in fleet {
         plain.push(*state, *controls);
     }
-    for _ in 0..warmup_steps(args) {
-        plain.step();
-    }
-    let start = Instant::now();
-    for _ in 0..args.steps {
-        plain.step();
-    }
-    let seconds = start.elapsed().as_secs_f64();
-    let bytes = resident_bytes().saturating_sub(before) as f64;
-    Timing { aircraft_steps_per_s: (fleet.len() as f64 * args.steps as f64) / seconds, bytes_per_aircraft: bytes / fleet.len() as f64 }
+    time_steps(args, fleet.len(), before, || plain.step())
 }
 
 fn report(args: &BenchArgs, ecs: &Timing, plain: Option<&Timing>) {
@@ -149,19 +156,9 @@ fn report(args: &BenchArgs, ecs: &Timing, plain: Option<&Timing>) {
         args.dt,
         InstructionSet::detected().name()
     );
-    println!(
-        "ECS engine : {:>7.2} M aircraft-steps/s  {:>7.1} ns/aircraft-step  {:>6.0} bytes/aircraft",
-        ecs.aircraft_steps_per_s / 1e6,
-        1e9 / ecs.aircraft_steps_per_s,
-        ecs.bytes_per_aircraft
-    );
+    print_timing("ECS engine", ecs);
     if let (Some(plain), Some(ratio)) = (plain, ratio) {
-        println!(
-            "plain loop : {:>7.2} M aircraft-steps/s  {:>7.1} ns/aircraft-step  {:>6.0} bytes/aircraft",
-            plain.aircraft_steps_per_s / 1e6,
-            1e9 / plain.aircraft_steps_per_s,
-            plain.bytes_per_aircraft
-        );
+        print_timing("plain loop", plain);
         println!("ECS / plain: {ratio:.3}");
     }
 }

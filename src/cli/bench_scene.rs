@@ -3,10 +3,9 @@
 //! flight of the climb study, against which the study's own throughput is compared).
 
 use std::path::Path;
-use std::time::Instant;
 
 use super::CliError;
-use super::bench::{BenchArgs, resident_bytes, warmup_steps};
+use super::bench::{BenchArgs, print_timing, resident_bytes, time_steps};
 use crate::maths::lanes::InstructionSet;
 use crate::scene;
 
@@ -18,13 +17,9 @@ pub fn run(args: &BenchArgs, path: &Path) -> Result<(), CliError> {
     let groups = scene.groups().map_err(|e| input(&e))?;
     let before = resident_bytes();
     let mut fleet = super::run::build_fleet(&scene, &groups, None)?;
-    fleet.run(warmup_steps(args));
-    let start = Instant::now();
-    fleet.run(args.steps);
-    let seconds = start.elapsed().as_secs_f64();
     let aircraft = fleet.len();
-    let rate = aircraft as f64 * args.steps as f64 / seconds;
-    let bytes = resident_bytes().saturating_sub(before) as f64 / aircraft.max(1) as f64;
+    let timing = time_steps(args, aircraft, before, || fleet.step());
+    let rate = timing.aircraft_steps_per_s;
     let simulation = &scene.file.simulation;
     let integrator = format!("{:?}", simulation.integrator).to_lowercase();
     let kernel = InstructionSet::detected().name();
@@ -39,7 +34,7 @@ pub fn run(args: &BenchArgs, path: &Path) -> Result<(), CliError> {
             "instruction_set": kernel,
             "aircraft_steps_per_s": rate,
             "ns_per_aircraft_step": 1e9 / rate,
-            "bytes_per_aircraft": bytes,
+            "bytes_per_aircraft": timing.bytes_per_aircraft,
         });
         println!("{value}");
         return Ok(());
@@ -51,6 +46,6 @@ pub fn run(args: &BenchArgs, path: &Path) -> Result<(), CliError> {
         args.threads,
         simulation.dt_s
     );
-    println!("ECS engine : {:>7.2} M aircraft-steps/s  {:>7.1} ns/aircraft-step  {bytes:>6.0} bytes/aircraft", rate / 1e6, 1e9 / rate);
+    print_timing("ECS engine", &timing);
     Ok(())
 }
