@@ -54,6 +54,14 @@ fn columns(folder: &Path) -> HashMap<String, Vec<f64>> {
     header.iter().enumerate().map(|(k, name)| (name.to_string(), rows.iter().map(|row| value(row[k])).collect())).collect()
 }
 
+/// Flies a study with no options, checks its files ([`check_files`]) and returns its outcomes.
+fn fly_and_check_files(study: &str) -> HashMap<String, Vec<f64>> {
+    let folder = fly(study, &[]);
+    let outcomes = columns(&folder);
+    check_files(&folder, &outcomes);
+    outcomes
+}
+
 fn all_within(values: &[f64], low: f64, high: f64, what: &str) {
     assert!(values.iter().all(|v| (low..=high).contains(v)), "{what} outside [{low}, {high}]: {values:?}");
 }
@@ -98,9 +106,7 @@ fn check_files(folder: &Path, outcomes: &HashMap<String, Vec<f64>>) {
 
 #[test]
 fn climb_study_captures_both_altitudes_at_the_climb_rate_limit() {
-    let folder = fly("climb_10km_mc", &[]);
-    let outcomes = columns(&folder);
-    check_files(&folder, &outcomes);
+    let outcomes = fly_and_check_files("climb_10km_mc");
     // 8 → 9 km and 8 → 10 km at no more than 8 m/s take at least 125 s and 250 s; the
     // vertical-speed slew and the capture add a few seconds.
     all_within(&outcomes["time_to_9000_m_s"], 125.0, 140.0, "time to 9000 m");
@@ -125,9 +131,7 @@ fn climb_study_captures_both_altitudes_at_the_climb_rate_limit() {
 
 #[test]
 fn glide_study_lands_every_sample_at_its_glide_ratio() {
-    let folder = fly("glide_drag_mc", &[]);
-    let outcomes = columns(&folder);
-    check_files(&folder, &outcomes);
+    let outcomes = fly_and_check_files("glide_drag_mc");
     let contact = &outcomes["ground_contact_time_s"];
     all_within(contact, 300.0, 450.0, "ground contact time");
     // The straight glide from 3000 m covers (L/D)·3000 m; the path is the ground distance.
@@ -139,9 +143,7 @@ fn glide_study_lands_every_sample_at_its_glide_ratio() {
 
 #[test]
 fn turn_study_rolls_out_on_the_new_heading() {
-    let folder = fly("turn_timing_mc", &[]);
-    let outcomes = columns(&folder);
-    check_files(&folder, &outcomes);
+    let outcomes = fly_and_check_files("turn_timing_mc");
     all_within(&outcomes["final_heading_deg"], 89.5, 90.5, "final heading (the ±0.5° promise)");
     all_within(&outcomes["max_bank_deg"], 29.5, 30.0 + 1e-9, "largest bank (the 30° limit)");
     // Held at 30° of bank the load factor reaches 1/cos 30° = 1.1547.
