@@ -53,9 +53,9 @@ impl PlainFleet {
     pub fn step(&mut self) {
         let (models, method, dt) = (&self.models, self.integrator, self.dt_s);
         let time_s = self.step_index as f64 * dt;
-        let run = |(states, controls, model_refs, health): (&mut [State], &[Controls], &[u32], &mut [Health])| {
+        let run = |(states, controls, model_refs, health): (&mut [State], &mut [Controls], &[u32], &mut [Health])| {
             let lanes = states.iter_mut().zip(controls).zip(model_refs).zip(health.iter_mut()).map(
-                |(((state, controls), model), health)| step::Lane { model: &models[*model as usize], state, controls, health },
+                |(((state, controls), model), health)| step::Lane { model: &models[*model as usize], state, controls, pilot: None, health },
             );
             step::advance_all(method, dt, time_s, lanes);
         };
@@ -64,14 +64,14 @@ impl PlainFleet {
             Some(pool) => pool.install(|| {
                 (
                     self.states.par_chunks_mut(chunk),
-                    self.controls.par_chunks(chunk),
+                    self.controls.par_chunks_mut(chunk),
                     self.model_refs.par_chunks(chunk),
                     self.health.par_chunks_mut(chunk),
                 )
                     .into_par_iter()
                     .for_each(run)
             }),
-            None => run((&mut self.states, &self.controls, &self.model_refs, &mut self.health)),
+            None => run((&mut self.states, &mut self.controls, &self.model_refs, &mut self.health)),
         }
         self.step_index += 1;
     }

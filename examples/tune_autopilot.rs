@@ -25,7 +25,8 @@ fn main() {
         println!("{file}: scaling {scaling:?}");
         for k in 0..40000 {
             let t = k as f64 * dt;
-            let u = autopilot.command(t, dt, &x, &point.controls, &scaling, &mut memory);
+            let atmosphere = model.environment_block(&x).outputs.atmosphere;
+            let u = autopilot.command(t, dt, &x, &atmosphere, &point.controls, &scaling, &mut memory);
             if k % 1000 == 0 {
                 println!("t {t:6.1} h {:8.2} V {:7.2} γ2 {:7.4} ψ {:7.2}° φ {:6.2}° α {:6.4} δT {:7.4} f {:.3} δA {:.4}", x.altitude_m, x.airspeed_mps, x.flight_path_rad, x.heading_rad.to_degrees(), x.bank_rad.to_degrees(), x.alpha_rad, u.tail_rad, u.fuel_demand, u.aileron_rad);
             }

@@ -1,10 +1,12 @@
 //! One fixed step of an aircraft ([`advance`]) or of a slice of aircraft, eight at a time
-//! with the stages' transcendental functions in vector lanes ([`advance_all`]): integrate,
-//! then check the model's validity and the ground. Both give the same bits.
+//! with the stages' transcendental functions in vector lanes ([`advance_all`]): the pilot
+//! (if the aircraft has one) sets u_k from x_k, then integrate, then check the model's
+//! validity and the ground. Both give the same bits.
 //!
 //! The kernel shared by the ECS motion system and the plain hand-written loop of the
 //! benchmarks, so the two measure the same work. No allocation, no I/O.
 
+use crate::controls::{self, Pilot};
 use crate::integrator::{self, Integrator};
 use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
 use crate::model::environment::{self, MAX_GEOPOTENTIAL_M};
@@ -85,20 +87,37 @@ pub fn advance(
         return StepChange::default();
     }
     let next = integrator.step(model, state, controls, dt_s);
-    finish(&next, Lane { model, state, controls, health }, dt_s, time_s)
+    finish(&next, state, health, dt_s, time_s)
 }
 
 /// One aircraft of a batch, by reference into the caller's storage.
 pub struct Lane<'a> {
     pub model: &'a FlightModel,
     pub state: &'a mut State,
-    pub controls: &'a Controls,
+    /// u held during the step; a pilot overwrites it with u_k first.
+    pub controls: &'a mut Controls,
+    /// The plan that flies the aircraft this step, if any (`None`: u is held as given).
+    pub pilot: Option<Pilot<'a>>,
     pub health: &'a mut Health,
 }
 
+/// [`advance`] of one lane, its pilot (if any) first setting u_k from x_k and the air there.
+#[inline]
+pub fn advance_lane(integrator: Integrator, dt_s: f64, time_s: f64, lane: Lane<'_>) -> StepChange {
+    let Lane { model, state, controls, pilot, health } = lane;
+    if health.status != FlightStatus::Flying {
+        return StepChange::default();
+    }
+    if let Some(Pilot { plan, memory }) = pilot {
+        let atmosphere = environment::evaluate(state.altitude_m, &model.environment).atmosphere;
+        *controls = plan.command(time_s, dt_s, state, &atmosphere, memory);
+    }
+    advance(model, integrator, dt_s, time_s, state, controls, health)
+}
+
 /// Advances every flying aircraft of `lanes` by `dt_s`, [`LANES`] at a time through the
-/// vector kernel (the rest one by one through [`advance`]); returns how many changed
-/// status or warnings. Every aircraft gets exactly the bits [`advance`] would give it,
+/// vector kernel (the rest one by one through [`advance_lane`]); returns how many changed
+/// status or warnings. Every aircraft gets exactly the bits [`advance_lane`] would give it,
 /// whatever the batch it falls in and whatever the CPU's instruction set.
 pub fn advance_all<'a>(integrator: Integrator, dt_s: f64, time_s: f64, lanes: impl IntoIterator<Item = Lane<'a>>) -> usize {
     advance_all_on(InstructionSet::detected(), integrator, dt_s, time_s, lanes)
@@ -118,8 +137,8 @@ pub fn advance_all_on<'a>(
     loop {
         let batch: [Option<Lane<'a>>; LANES] = std::array::from_fn(|_| flying.next());
         if batch.iter().any(Option::is_none) {
-            for Lane { model, state, controls, health } in batch.into_iter().flatten() {
-                changed += usize::from(advance(model, integrator, dt_s, time_s, state, controls, health).any());
+            for lane in batch.into_iter().flatten() {
+                changed += usize::from(advance_lane(integrator, dt_s, time_s, lane).any());
             }
             return changed;
         }
@@ -144,32 +163,56 @@ impl LaneKernel for StepBatch<'_, '_> {
     }
 }
 
-/// [`LANES`] flying aircraft through one step: every stage computes the batch's
-/// transcendental terms in lanes ([`StateTerms::for_lanes`]), then each aircraft's blocks.
+/// [`LANES`] flying aircraft through one step: the first stage's transcendental terms in
+/// lanes ([`StateTerms::for_lanes`]), from which the pilots read the air to set u_k; then
+/// every stage's terms in lanes and each aircraft's blocks.
 #[inline(always)]
 fn advance_batch_lanes(integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
     let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
     let models: [&FlightModel; LANES] = std::array::from_fn(|lane| batch[lane].model);
-    let prepared = FlightModel::prepare_lanes(models, std::array::from_fn(|lane| batch[lane].controls));
-    let next = integrator::step_lanes(integrator, &states, dt_s, &mut BatchRates { models: &models, prepared: &prepared });
+    let first_stage = StateTerms::for_lanes(&states);
+    fly_pilots(time_s, dt_s, batch, &states, &first_stage);
+    let prepared = FlightModel::prepare_lanes(models, std::array::from_fn(|lane| &*batch[lane].controls));
+    let mut rates = BatchRates { models: &models, prepared: &prepared, first_stage: Some(first_stage) };
+    let next = integrator::step_lanes(integrator, &states, dt_s, &mut rates);
     let mut changed = 0;
     for (lane, next) in batch.iter_mut().zip(&next) {
-        let lane = Lane { model: lane.model, state: &mut *lane.state, controls: lane.controls, health: &mut *lane.health };
-        changed += usize::from(finish(next, lane, dt_s, time_s).any());
+        changed += usize::from(finish(next, lane.state, lane.health, dt_s, time_s).any());
     }
     changed
 }
 
-/// One stage of a batch: the terms in lanes, then each aircraft's blocks.
+/// The batch's pilots set u_k from x_k, reading the air from the first stage's terms (the
+/// environment block's atmosphere, as [`advance_lane`] computes it).
+#[inline(always)]
+fn fly_pilots(time_s: f64, dt_s: f64, batch: &mut [Lane<'_>; LANES], states: &[State; LANES], terms: &[StateTerms; LANES]) {
+    if batch.iter().all(|lane| lane.pilot.is_none()) {
+        return;
+    }
+    let atmospheres = std::array::from_fn(|lane| {
+        environment::evaluate_with(states[lane].altitude_m, &terms[lane].altitude, &batch[lane].model.environment).atmosphere
+    });
+    let commands = controls::command_lanes(time_s, dt_s, batch.each_mut().map(|lane| lane.pilot.as_mut()), states, &atmospheres);
+    for (lane, command) in batch.iter_mut().zip(commands) {
+        if let Some(controls) = command {
+            *lane.controls = controls;
+        }
+    }
+}
+
+/// One stage of a batch: the terms in lanes (the first stage's already computed), then
+/// each aircraft's blocks.
 struct BatchRates<'a> {
     models: &'a [&'a FlightModel; LANES],
     prepared: &'a [PreparedControls; LANES],
+    first_stage: Option<[StateTerms; LANES]>,
 }
 
 impl integrator::LaneRates<LANES> for BatchRates<'_> {
     #[inline(always)]
     fn rates(&mut self, stage: &[State; LANES]) -> [State; LANES] {
-        let terms = StateTerms::for_lanes(stage);
+        // Every integrator's first stage is at x itself, where the terms were computed.
+        let terms = self.first_stage.take().unwrap_or_else(|| StateTerms::for_lanes(stage));
         let mut rates = *stage;
         for lane in 0..LANES {
             rates[lane] = self.models[lane].derivative_with_terms(&stage[lane], &self.prepared[lane], &terms[lane]);
@@ -181,8 +224,7 @@ impl integrator::LaneRates<LANES> for BatchRates<'_> {
 /// Accepts `next` as the aircraft's state after the step, or stops it: diverged (non-finite),
 /// limit exceeded (Mach ≥ 1) or landed (interpolated to h = 0). Records new warnings.
 #[inline(always)]
-fn finish(next: &State, lane: Lane<'_>, dt_s: f64, time_s: f64) -> StepChange {
-    let Lane { state, health, .. } = lane;
+fn finish(next: &State, state: &mut State, health: &mut Health, dt_s: f64, time_s: f64) -> StepChange {
     let end_time_s = time_s + dt_s;
     let mut change = StepChange::default();
     if !next.is_finite() {

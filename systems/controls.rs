@@ -1,53 +1,63 @@
-//! Controls set: each piloted aircraft's u(t) from its plan (scheduled signals on the base
-//! controls) and autopilot, before any block runs.
+//! Controls set, on observation ticks: each piloted aircraft's u_k from its plan (scheduled
+//! signals on the base controls) and autopilot, before the observed blocks run, so that
+//! they see the u the step will hold. On other ticks the Motion set's pass flies the pilots
+//! itself, aircraft by aircraft just before their step (`crate::step::advance_all`), with
+//! the air its first stage computes anyway: the same functions, the same bits.
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 
 use super::components::*;
-use crate::controls::ControlPlan;
-use crate::controls::AutopilotTargets;
-use crate::controls::autopilot::{AutopilotMemory, ControlScaling, WantedAirspeeds};
-use crate::maths::lanes::{InstructionSet, LANES, run_on};
-
-/// A control plan and the surface scaling its autopilot uses.
-#[derive(Clone, Debug)]
-pub struct PlanEntry {
-    pub plan: ControlPlan,
-    pub scaling: ControlScaling,
-}
+use crate::controls::autopilot::AutopilotMemory;
+use crate::controls::{self, Pilot, PlanEntry};
+use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
+use crate::model::environment::{self, AltitudeTerms, Atmosphere};
+use crate::model::{FlightModel, State};
+use crate::step::FlightStatus;
 
 /// The fleet's control plans; [`Piloting::plan`] indexes it.
 #[derive(Resource, Default)]
 pub struct ControlPlans(pub Vec<PlanEntry>);
 
 /// An aircraft flown by a plan, with its autopilot's memory. Aircraft without one hold
-/// their controls.
+/// their controls. A plan flies its aircraft only while it is flying.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct Piloting {
     pub plan: u32,
     pub memory: AutopilotMemory,
 }
 
-/// Writes every piloted aircraft's `ControlInputs` for the tick starting at t_k.
+impl Piloting {
+    /// The pilot of a flying aircraft, as the step takes it; `None` once it has stopped.
+    pub fn pilot<'a>(&'a mut self, plans: &'a [PlanEntry], status: &Status) -> Option<Pilot<'a>> {
+        (status.health.status == FlightStatus::Flying).then(|| Pilot { plan: &plans[self.plan as usize], memory: &mut self.memory })
+    }
+}
+
+/// Writes every flying piloted aircraft's `ControlInputs` for the tick starting at t_k
+/// (observation ticks: see the module documentation).
 pub fn apply_control_plans(
     clock: Res<SimClock>,
     plans: Res<ControlPlans>,
+    models: Res<ModelTable>,
     workers: Res<WorkerPool>,
-    mut query: Query<(&mut Piloting, &FlightState, &mut ControlInputs)>,
+    mut query: Query<(&mut Piloting, &FlightState, &Aircraft, &Status, &mut ControlInputs)>,
 ) {
-    let context = PilotContext { time_s: clock.time_s(), dt_s: clock.dt_s, plans: &plans.0, set: InstructionSet::detected() };
+    let context = PilotContext { time_s: clock.time_s(), dt_s: clock.dt_s, plans: &plans.0, models: &models.0, set: InstructionSet::detected() };
     let tables = query.contiguous_iter_mut().expect("control components use table storage");
-    for (mut pilots, states, mut controls) in tables {
+    for (mut pilots, states, aircraft, statuses, mut controls) in tables {
         let (pilots, controls) = (pilots.bypass_change_detection(), controls.bypass_change_detection());
         match &workers.pool {
             Some(pool) if pilots.len() >= workers.parallel_threshold => pool.install(|| {
                 let chunk = workers.chunk_for(pilots.len());
-                (pilots.par_chunks_mut(chunk), states.par_chunks(chunk), controls.par_chunks_mut(chunk))
+                let rows = (states.par_chunks(chunk), aircraft.par_chunks(chunk), statuses.par_chunks(chunk));
+                (pilots.par_chunks_mut(chunk), rows, controls.par_chunks_mut(chunk))
                     .into_par_iter()
-                    .for_each(|(pilots, states, controls)| context.slice(pilots, states, controls))
+                    .for_each(|(pilots, (states, aircraft, statuses), controls)| {
+                        context.slice(PilotRows { pilots, states, aircraft, statuses, controls })
+                    })
             }),
-            _ => context.slice(pilots, states, controls),
+            _ => context.slice(PilotRows { pilots, states, aircraft, statuses, controls }),
         }
     }
 }
@@ -57,53 +67,83 @@ struct PilotContext<'a> {
     time_s: f64,
     dt_s: f64,
     plans: &'a [PlanEntry],
+    models: &'a [FlightModel],
     set: InstructionSet,
 }
 
+/// One contiguous run of a table's piloted aircraft.
+struct PilotRows<'r> {
+    pilots: &'r mut [Piloting],
+    states: &'r [FlightState],
+    aircraft: &'r [Aircraft],
+    statuses: &'r [Status],
+    controls: &'r mut [ControlInputs],
+}
+
 impl PilotContext<'_> {
-    /// One contiguous run of aircraft: [`LANES`] at a time, the rest one by one.
-    fn slice(&self, pilots: &mut [Piloting], states: &[FlightState], controls: &mut [ControlInputs]) {
-        let mut pilot_chunks = pilots.chunks_exact_mut(LANES);
-        let mut state_chunks = states.chunks_exact(LANES);
-        let mut control_chunks = controls.chunks_exact_mut(LANES);
-        for ((pilots, states), controls) in (&mut pilot_chunks).zip(&mut state_chunks).zip(&mut control_chunks) {
-            self.batch(pilots, states, controls);
-        }
-        let rest = pilot_chunks.into_remainder().iter_mut().zip(state_chunks.remainder()).zip(control_chunks.into_remainder());
-        for ((piloting, state), controls) in rest {
-            let entry = &self.plans[piloting.plan as usize];
-            let open_loop = entry.plan.open_loop(self.time_s);
-            controls.0 = match &entry.plan.autopilot {
-                Some(autopilot) => autopilot.command(self.time_s, self.dt_s, &state.0, &open_loop, &entry.scaling, &mut piloting.memory),
-                None => open_loop,
-            };
+    /// [`LANES`] aircraft at a time through [`PilotBatch`], the rest one by one.
+    fn slice(&self, rows: PilotRows<'_>) {
+        let PilotRows { pilots, states, aircraft, statuses, controls } = rows;
+        let mut lanes = pilots.iter_mut().zip(states).zip(aircraft).zip(statuses).zip(controls.iter_mut()).map(
+            |((((piloting, state), aircraft), status), controls)| PilotLane {
+                pilot: piloting.pilot(self.plans, status),
+                model: &self.models[aircraft.model.0 as usize],
+                state: &state.0,
+                controls: &mut controls.0,
+            },
+        );
+        loop {
+            let batch: [Option<PilotLane>; LANES] = std::array::from_fn(|_| lanes.next());
+            if batch.iter().any(Option::is_none) {
+                batch.into_iter().flatten().for_each(|lane| self.one(lane));
+                return;
+            }
+            let batch = batch.map(|lane| lane.expect("checked: every lane is filled"));
+            run_on(self.set, PilotBatch { time_s: self.time_s, dt_s: self.dt_s, batch });
         }
     }
 
-    /// [`LANES`] aircraft: their airspeed targets converted in vector lanes, then each
-    /// autopilot's loops (the same bits as [`crate::controls::Autopilot::command`]).
-    fn batch(&self, pilots: &mut [Piloting], states: &[FlightState], controls: &mut [ControlInputs]) {
-        let mut targets = [AutopilotTargets::default(); LANES];
-        let mut speed_targets = [None; LANES];
-        for lane in 0..LANES {
-            if let Some(autopilot) = &self.plans[pilots[lane].plan as usize].plan.autopilot {
-                targets[lane] = autopilot.targets_at(self.time_s);
-                speed_targets[lane] = autopilot.speed_target(&targets[lane], &mut pilots[lane].memory);
-            }
+    /// One aircraft: [`PlanEntry::command`] with the air at its altitude.
+    fn one(&self, lane: PilotLane<'_>) {
+        if let Some(Pilot { plan, memory }) = lane.pilot {
+            let atmosphere = environment::evaluate(lane.state.altitude_m, &lane.model.environment).atmosphere;
+            *lane.controls = plan.command(self.time_s, self.dt_s, lane.state, &atmosphere, memory);
         }
-        let altitudes_m = std::array::from_fn(|lane| states[lane].0.altitude_m);
-        let wanted_mps = run_on(self.set, WantedAirspeeds { targets: &speed_targets, altitudes_m: &altitudes_m });
-        for lane in 0..LANES {
-            let entry = &self.plans[pilots[lane].plan as usize];
-            let open_loop = entry.plan.open_loop(self.time_s);
-            controls[lane].0 = match &entry.plan.autopilot {
-                Some(autopilot) => {
-                    let wanted = speed_targets[lane].map(|_| wanted_mps[lane]);
-                    let memory = &mut pilots[lane].memory;
-                    autopilot.command_for(&targets[lane], wanted, self.dt_s, &states[lane].0, &open_loop, &entry.scaling, memory)
-                }
-                None => open_loop,
-            };
+    }
+}
+
+/// One aircraft's row as the Controls set flies it.
+struct PilotLane<'a> {
+    pilot: Option<Pilot<'a>>,
+    model: &'a FlightModel,
+    state: &'a State,
+    controls: &'a mut crate::model::Controls,
+}
+
+/// [`LANES`] aircraft's controls as a kernel compiled per instruction set: the air at their
+/// altitudes in vector lanes (the terms the step's first stage computes), then
+/// [`controls::command_lanes`]. Lane by lane the bits of [`PilotContext::one`].
+struct PilotBatch<'a> {
+    time_s: f64,
+    dt_s: f64,
+    batch: [PilotLane<'a>; LANES],
+}
+
+impl LaneKernel for PilotBatch<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let PilotBatch { time_s, dt_s, mut batch } = self;
+        let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
+        let terms = AltitudeTerms::for_lanes(&states.map(|state| state.altitude_m));
+        let atmospheres: [Atmosphere; LANES] = std::array::from_fn(|lane| {
+            environment::evaluate_with(states[lane].altitude_m, &terms[lane], &batch[lane].model.environment).atmosphere
+        });
+        let commands = controls::command_lanes(time_s, dt_s, batch.each_mut().map(|lane| lane.pilot.as_mut()), &states, &atmospheres);
+        for (lane, command) in batch.iter_mut().zip(commands) {
+            if let Some(controls) = command {
+                *lane.controls = controls;
+            }
         }
     }
 }

@@ -3,7 +3,8 @@
 use bevy_ecs::prelude::*;
 
 use super::components::*;
-use super::controls::{ControlPlans, PlanEntry, Piloting};
+use super::controls::{ControlPlans, Piloting};
+use crate::controls::PlanEntry;
 use super::events::{EventCounts, EventLog, FleetEvent};
 use super::motion::PendingChanges;
 use super::schedule::build_schedule;

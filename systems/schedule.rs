@@ -11,8 +11,10 @@ use super::components::SimClock;
 /// before it; what each reads and writes:
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FlightSet {
-    /// Control inputs u for this tick. Reads `FlightState`, `SimClock`; writes
-    /// `ControlInputs` (scene schedules and autopilots add their systems here).
+    /// Control inputs u_k of piloted aircraft, on observation ticks (so that the observed
+    /// blocks see them; on other ticks the Motion pass flies the pilots itself). Reads
+    /// `FlightState`, `Status`, `ModelRef`, `ControlPlans`, `SimClock`; writes
+    /// `ControlInputs`, `Piloting`.
     Controls,
     /// Flight Environment block, on observation ticks. Reads `FlightState`; writes
     /// `EnvironmentOut`, `AirDataOut`.
@@ -23,10 +25,12 @@ pub enum FlightSet {
     /// Aerodynamics block, on observation ticks. Reads `FlightState`, `ControlInputs`,
     /// `EnvironmentOut`, `AirDataOut`; writes `AeroOut`.
     Aerodynamics,
-    /// Motion: captures `MotionOutputs` on observation ticks, then the fused integrator steps
-    /// every flying aircraft (all blocks, every stage, one pass over the data) and, in the
-    /// same pass, Monte Carlo samples' trackers follow the step. Reads `ControlInputs`,
-    /// `ModelRef`; writes `FlightState`, `Status`, `PendingChanges`, `OutcomeTracker`.
+    /// Motion: captures `MotionOutputs` on observation ticks, then the fused pass: piloted
+    /// aircraft take u_k from their plans (except on observation ticks), the integrator steps
+    /// every flying aircraft (all blocks, every stage) and Monte Carlo samples' trackers
+    /// follow the step, one pass over the data. Reads `ModelRef`, `ControlPlans`; writes
+    /// `ControlInputs`, `Piloting`, `FlightState`, `Status`, `PendingChanges`,
+    /// `OutcomeTracker`.
     Motion,
     /// Turns status and validity changes into `EventLog` entries. Reads `Status`,
     /// `FlightState`; writes `ReportedHealth`, `EventLog`.
@@ -66,7 +70,7 @@ pub fn build_schedule() -> Schedule {
         )
             .chain(),
     );
-    schedule.add_systems(controls::apply_control_plans.in_set(FlightSet::Controls));
+    schedule.add_systems(controls::apply_control_plans.in_set(FlightSet::Controls).run_if(observation_tick));
     schedule.add_systems(observe::observe_environment.in_set(FlightSet::Environment).run_if(observation_tick));
     schedule.add_systems(observe::observe_propulsion.in_set(FlightSet::Propulsion).run_if(observation_tick));
     schedule.add_systems(observe::observe_aerodynamics.in_set(FlightSet::Aerodynamics).run_if(observation_tick));

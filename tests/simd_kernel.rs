@@ -80,7 +80,7 @@ fn every_instruction_set_gives_the_scalar_bits() {
                 }))
             };
             let lanes = run(&model, 300, |fleet, time_s| {
-                let lanes = fleet.iter_mut().map(|(state, controls, health)| Lane { model: &model, state, controls, health });
+                let lanes = fleet.iter_mut().map(|(state, controls, health)| Lane { model: &model, state, controls, pilot: None, health });
                 step::advance_all_on(set, integrator, 0.01, time_s, lanes);
             });
             assert_eq!(bits(&lanes), reference, "{} kernel, {integrator:?}", set.name());
@@ -97,9 +97,22 @@ fn environment_variable_choice_never_exceeds_the_cpu() {
     assert_eq!(InstructionSet::chosen(Some("baseline")), InstructionSet::Baseline);
 }
 
+/// [`true_airspeeds_of`] as a kernel compiled per instruction set (as the step runs it).
+struct Conversions<'a> {
+    targets: &'a [Option<skyfleet::model::airspeed::SpeedTarget>; skyfleet::maths::lanes::LANES],
+    atmospheres: &'a [skyfleet::model::environment::Atmosphere; skyfleet::maths::lanes::LANES],
+}
+
+impl skyfleet::maths::lanes::LaneKernel for Conversions<'_> {
+    type Output = [f64; skyfleet::maths::lanes::LANES];
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        skyfleet::controls::autopilot::true_airspeeds_of(self.targets, self.atmospheres)
+    }
+}
+
 #[test]
 fn autopilot_airspeed_lanes_give_the_scalar_conversion_bits() {
-    use skyfleet::controls::autopilot::WantedAirspeeds;
     use skyfleet::maths::lanes::{LANES, run_on};
     use skyfleet::model::airspeed::SpeedTarget;
     use skyfleet::model::environment;
@@ -109,13 +122,13 @@ fn autopilot_airspeed_lanes_give_the_scalar_conversion_bits() {
             let targets: [Option<SpeedTarget>; LANES] =
                 std::array::from_fn(|lane| (lane != 5).then(|| SpeedTarget::new(specs[(lane + offset) % specs.len()])));
             let altitudes_m: [f64; LANES] = std::array::from_fn(|lane| 1500.0 * lane as f64 + 700.0 * offset as f64);
-            let lanes = run_on(set, WantedAirspeeds { targets: &targets, altitudes_m: &altitudes_m });
+            let atmospheres = altitudes_m.map(|altitude_m| environment::evaluate(altitude_m, &Default::default()).atmosphere);
+            let lanes = run_on(set, Conversions { targets: &targets, atmospheres: &atmospheres });
             for lane in 0..LANES {
                 match targets[lane] {
                     None => assert!(lanes[lane].is_nan()),
                     Some(target) => {
-                        let atmosphere = environment::evaluate(altitudes_m[lane], &Default::default()).atmosphere;
-                        let scalar = target.true_airspeed_mps(&atmosphere);
+                        let scalar = target.true_airspeed_mps(&atmospheres[lane]);
                         assert_eq!(lanes[lane].to_bits(), scalar.to_bits(), "{} lane {lane}: {target:?} at {} m", set.name(), altitudes_m[lane]);
                     }
                 }

@@ -8,7 +8,7 @@ use super::CliError;
 use crate::montecarlo::Study;
 use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, snapshot::RecordingPlan};
 use crate::scene::{self, GroupSetup, Scene};
-use crate::systems::controls::PlanEntry;
+use crate::controls::PlanEntry;
 use crate::systems::{EventKind, Fleet, FleetConfig};
 
 /// Exit code of a run ended by SIGINT/SIGTERM (its recording is still complete).

@@ -14,9 +14,9 @@
 //! target and held there, vertical speed within 0.5 m/s, airspeed within 1 m/s, heading
 //! within 0.5°, bank within 0.5°, each once the transient (30–60 s) has passed.
 
-use crate::maths::lanes::{LANES, LaneKernel};
+use crate::maths::lanes::LANES;
 use crate::model::airspeed::{self, SpeedSpec, SpeedTarget};
-use crate::model::environment::{self, AltitudeTerms, EnvironmentOptions};
+use crate::model::environment::Atmosphere;
 use crate::model::propulsion::{IDLE_FUEL_DEMAND, MAX_FUEL_DEMAND};
 use crate::model::{Controls, State};
 
@@ -138,22 +138,22 @@ impl Autopilot {
         self.schedule.iter().take_while(|change| change.at_s <= time_s).fold(self.targets, |t, c| t.updated(&c.targets))
     }
 
-    /// The controls at t: the open-loop `u` with the held channels replaced; `scaling` adapts
-    /// the surface gains to the aircraft (see [`ControlScaling::for_model`]).
+    /// The controls at t: the open-loop `u` with the held channels replaced; `atmosphere` is
+    /// the air at the aircraft (its air data), `scaling` adapts the surface gains to the
+    /// aircraft (see [`ControlScaling::for_model`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn command(
         &self,
         time_s: f64,
         dt_s: f64,
         state: &State,
+        atmosphere: &Atmosphere,
         open_loop: &Controls,
         scaling: &ControlScaling,
         memory: &mut AutopilotMemory,
     ) -> Controls {
         let targets = self.targets_at(time_s);
-        let wanted_mps = self.speed_target(&targets, memory).map(|target| match target {
-            SpeedTarget::Tas(tas) => tas,
-            _ => target.true_airspeed_mps(&environment::evaluate(state.altitude_m, &Default::default()).atmosphere),
-        });
+        let wanted_mps = self.speed_target(&targets, memory).map(|target| target.true_airspeed_mps(atmosphere));
         self.command_for(&targets, wanted_mps, dt_s, state, open_loop, scaling, memory)
     }
 
@@ -172,7 +172,8 @@ impl Autopilot {
     }
 
     /// [`Self::command`] for the targets in force, with the airspeed target already
-    /// converted to true airspeed (the fleet converts eight aircraft's at once).
+    /// converted to true airspeed (the fleet converts eight aircraft's at once:
+    /// [`true_airspeeds_of`]).
     #[allow(clippy::too_many_arguments)]
     pub fn command_for(
         &self,
@@ -253,26 +254,14 @@ impl Autopilot {
     }
 }
 
-/// The true airspeeds the autopilots of [`LANES`] aircraft want at their altitudes (ISA,
-/// default options, as [`Autopilot::command`] uses), as a kernel for
-/// [`crate::maths::lanes::run_on`]: the atmosphere's and the CAS conversion's powers run in
-/// vector lanes. Lane by lane bit-identical to [`Autopilot::command`]'s own conversion;
-/// lanes without a target give NaN.
-pub struct WantedAirspeeds<'a> {
-    pub targets: &'a [Option<SpeedTarget>; LANES],
-    pub altitudes_m: &'a [f64; LANES],
-}
-
-impl LaneKernel for WantedAirspeeds<'_> {
-    type Output = [f64; LANES];
-    #[inline(always)]
-    fn run(self) -> [f64; LANES] {
-        let terms = AltitudeTerms::for_lanes(self.altitudes_m);
-        let options = EnvironmentOptions::default();
-        let atmospheres = std::array::from_fn(|lane| environment::evaluate_with(self.altitudes_m[lane], &terms[lane], &options).atmosphere);
-        let targets = std::array::from_fn(|lane| self.targets[lane].unwrap_or(SpeedTarget::Tas(f64::NAN)));
-        airspeed::true_airspeeds_lanes(&targets, &atmospheres)
-    }
+/// The true airspeeds the autopilots of [`LANES`] aircraft want, each at its own
+/// atmosphere: the CAS conversions' power runs in vector lanes. Lane by lane bit-identical
+/// to [`SpeedTarget::true_airspeed_mps`] (as [`Autopilot::command`] converts); lanes without
+/// a target give NaN.
+#[inline(always)]
+pub fn true_airspeeds_of(targets: &[Option<SpeedTarget>; LANES], atmospheres: &[Atmosphere; LANES]) -> [f64; LANES] {
+    let targets = targets.map(|target| target.unwrap_or(SpeedTarget::Tas(f64::NAN)));
+    airspeed::true_airspeeds_lanes(&targets, atmospheres)
 }
 
 /// How strongly this aircraft's surfaces act, so gains in "rad of response" map to rad of

@@ -21,7 +21,7 @@ use crate::record::{self, RecordingConfig, interrupt::InterruptFlag};
 use crate::scene::format::{FleetGroup, Output, SceneFile};
 use crate::scene::{KeyPath, Scene, SceneError, build, validate};
 use crate::step::FlightStatus;
-use crate::systems::controls::PlanEntry;
+use crate::controls::PlanEntry;
 use crate::systems::montecarlo::{FanRecorder, OutcomeTracker, TrackerSettings, add_montecarlo_systems};
 use crate::systems::{Aircraft, Fleet, FleetConfig, FleetEvent};
 
