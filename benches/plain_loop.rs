@@ -1,10 +1,12 @@
-//! The plain hand-written loop: the fleet as four `Vec`s, stepped with the same kernel
+//! The plain hand-written loop: the fleet as a few `Vec`s, stepped with the same kernel
 //! (`crate::step::advance_all`) and the same thread pool policy as the ECS engine, so the ECS
-//! overhead is measured in the same run. Compiled into the library too (the `bench` command
-//! runs it beside the engine).
+//! overhead is measured in the same run. Aircraft hold their controls or are flown by a
+//! control plan (as a scene's are: `skyfleet bench --scene`). Compiled into the library too
+//! (the `bench` command runs it beside the engine).
 
 use rayon::prelude::*;
 
+use crate::controls::{AutopilotMemory, Pilot, PlanEntry};
 use crate::integrator::Integrator;
 use crate::model::{Controls, FlightModel, State};
 use crate::step::{self, Health};
@@ -12,9 +14,12 @@ use crate::step::{self, Health};
 /// A fleet as struct-of-vectors, no ECS.
 pub struct PlainFleet {
     pub models: Vec<FlightModel>,
+    pub plans: Vec<PlanEntry>,
     pub states: Vec<State>,
     pub controls: Vec<Controls>,
     pub model_refs: Vec<u32>,
+    /// Each aircraft's plan (an index into `plans`) and autopilot memory; `None`: held.
+    pub pilots: Vec<Option<(u32, AutopilotMemory)>>,
     pub health: Vec<Health>,
     pub dt_s: f64,
     pub integrator: Integrator,
@@ -23,15 +28,21 @@ pub struct PlainFleet {
     chunk_size: usize,
 }
 
+/// One chunk of a plain fleet's rows.
+type Rows<'a> = (&'a mut [State], &'a mut [Controls], &'a [u32], &'a mut [Option<(u32, AutopilotMemory)>], &'a mut [Health]);
+
 impl PlainFleet {
-    /// A fleet of one model; `threads` > 1 builds a pool of exactly that many workers.
+    /// A fleet of one model (more with [`Self::add_model`]); `threads` > 1 builds a pool of
+    /// exactly that many workers.
     pub fn new(model: FlightModel, dt_s: f64, integrator: Integrator, threads: usize, chunk_size: usize) -> Self {
         let pool = (threads > 1).then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok()).flatten();
         PlainFleet {
             models: vec![model],
+            plans: Vec::new(),
             states: Vec::new(),
             controls: Vec::new(),
             model_refs: Vec::new(),
+            pilots: Vec::new(),
             health: Vec::new(),
             dt_s,
             integrator,
@@ -41,21 +52,45 @@ impl PlainFleet {
         }
     }
 
-    /// Adds one aircraft of model 0.
+    /// Adds a model; returns its index.
+    pub fn add_model(&mut self, model: FlightModel) -> u32 {
+        self.models.push(model);
+        (self.models.len() - 1) as u32
+    }
+
+    /// Adds a control plan; returns its index.
+    pub fn add_plan(&mut self, plan: PlanEntry) -> u32 {
+        self.plans.push(plan);
+        (self.plans.len() - 1) as u32
+    }
+
+    /// Adds one aircraft of model 0 that holds its controls.
     pub fn push(&mut self, state: State, controls: Controls) {
+        self.push_flown(0, state, controls, None);
+    }
+
+    /// Adds one aircraft of a model, flown by a plan or (`None`) holding `controls`.
+    pub fn push_flown(&mut self, model: u32, state: State, controls: Controls, plan: Option<u32>) {
         self.states.push(state);
         self.controls.push(controls);
-        self.model_refs.push(0);
+        self.model_refs.push(model);
+        self.pilots.push(plan.map(|plan| (plan, AutopilotMemory::default())));
         self.health.push(Health::default());
     }
 
     /// One step of every aircraft.
     pub fn step(&mut self) {
-        let (models, method, dt) = (&self.models, self.integrator, self.dt_s);
+        let (models, plans, method, dt) = (&self.models, &self.plans, self.integrator, self.dt_s);
         let time_s = self.step_index as f64 * dt;
-        let run = |(states, controls, model_refs, health): (&mut [State], &mut [Controls], &[u32], &mut [Health])| {
-            let lanes = states.iter_mut().zip(controls).zip(model_refs).zip(health.iter_mut()).map(
-                |(((state, controls), model), health)| step::Lane { model: &models[*model as usize], state, controls, pilot: None, health },
+        let run = |(states, controls, model_refs, pilots, health): Rows<'_>| {
+            let lanes = states.iter_mut().zip(controls).zip(model_refs).zip(pilots).zip(health.iter_mut()).map(
+                |((((state, controls), model), pilot), health)| step::Lane {
+                    model: &models[*model as usize],
+                    state,
+                    controls,
+                    pilot: pilot.as_mut().map(|(plan, memory)| Pilot { plan: &plans[*plan as usize], memory }),
+                    health,
+                },
             );
             step::advance_all(method, dt, time_s, lanes);
         };
@@ -66,12 +101,13 @@ impl PlainFleet {
                     self.states.par_chunks_mut(chunk),
                     self.controls.par_chunks_mut(chunk),
                     self.model_refs.par_chunks(chunk),
+                    self.pilots.par_chunks_mut(chunk),
                     self.health.par_chunks_mut(chunk),
                 )
                     .into_par_iter()
                     .for_each(run)
             }),
-            None => run((&mut self.states, &mut self.controls, &self.model_refs, &mut self.health)),
+            None => run((&mut self.states, &mut self.controls, &self.model_refs, &mut self.pilots, &mut self.health)),
         }
         self.step_index += 1;
     }

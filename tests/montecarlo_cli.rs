@@ -3,7 +3,7 @@
 //! flight must give; two shards merged by `skyfleet merge` equal one run byte for byte (fan
 //! included); Ctrl-C leaves a complete recording and no outcomes; `check` validates a study's
 //! section; a study in a log reports progress; the climb study's throughput yardstick is its
-//! nominal flight and `bench --scene` times it.
+//! nominal flight and `bench --scene` times it beside the plain loop.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -192,6 +192,12 @@ fn the_throughput_yardstick_flies_the_climb_studys_nominal_flight() {
     assert_eq!((report["integrator"].as_str(), report["dt_s"].as_f64()), (Some("rk4"), Some(0.01)));
     let rate = report["aircraft_steps_per_s"].as_f64().unwrap();
     assert!(rate > 0.0 && (rate * report["ns_per_aircraft_step"].as_f64().unwrap() * 1e-9 - 1.0).abs() < 1e-9, "{report}");
+    // Beside it, the plain loop flying the same aircraft and plans (a ratio, never asserted
+    // as a speed); `--no-baseline` leaves it out.
+    let plain = report["plain_aircraft_steps_per_s"].as_f64().expect("a plain-loop rate");
+    assert!(plain > 0.0 && (report["ecs_over_plain"].as_f64().unwrap() - rate / plain).abs() < 1e-12, "{report}");
+    let alone = skyfleet(&["bench", "--scene", "scenes/studies/climb_10km_fleet.toml", "--steps", "2", "--no-baseline", "--json"]);
+    assert!(serde_json::from_str::<serde_json::Value>(&alone).unwrap()["plain_aircraft_steps_per_s"].is_null(), "{alone}");
     // The scene brings its own aircraft and step: the open-loop bench's options conflict.
     let output = Command::new(env!("CARGO_BIN_EXE_skyfleet"))
         .args(["bench", "--scene", "scenes/studies/climb_10km_fleet.toml", "--aircraft-file", "scenes/aircraft/bizjet.toml"])

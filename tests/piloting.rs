@@ -7,7 +7,8 @@
 //! - `pilots_fly_the_same_bits_in_the_pass_and_in_the_controls_set`: the ECS fleet with 1
 //!   and 2 threads, observing every third tick (the Controls set flies the pilots) or never
 //!   (the pass does), against the scalar reference, in which a plan stops with its
-//!   aircraft: one flown into the ground keeps the controls and memory it landed with.
+//!   aircraft: one flown into the ground keeps the controls and memory it landed with. The
+//!   plain loop of the benchmarks (`plain_loop::PlainFleet`) flies the same bits.
 
 use std::path::Path;
 
@@ -211,3 +212,33 @@ fn pilots_fly_the_same_bits_in_the_pass_and_in_the_controls_set() {
     }
 }
 
+#[test]
+fn the_plain_loop_flies_the_same_pilot_bits() {
+    use skyfleet::plain_loop::PlainFleet;
+    let (models, plans, start) = setup();
+    let reference = scalar_run(&models, &plans, start.clone());
+    for threads in [1, 2] {
+        let mut plain = PlainFleet::new(models[0], DT_S, Integrator::Rk4, threads, 12);
+        assert_eq!(plain.add_model(models[1]), 1);
+        for plan in &plans {
+            plain.add_plan(plan.clone());
+        }
+        for row in &start {
+            plain.push_flown(row.model as u32, row.state, row.controls, row.plan.map(|plan| plan as u32));
+        }
+        plain.health[25].status = FlightStatus::Landed;
+        (0..STEPS).for_each(|_| plain.step());
+        let rows: Vec<Row> = start
+            .iter()
+            .enumerate()
+            .map(|(index, row)| Row {
+                state: plain.states[index],
+                controls: plain.controls[index],
+                memory: plain.pilots[index].map_or_else(AutopilotMemory::default, |(_, memory)| memory),
+                health: plain.health[index],
+                ..row.clone()
+            })
+            .collect();
+        assert_eq!(bits(&rows), bits(&reference), "{threads} thread(s)");
+    }
+}

@@ -1,6 +1,6 @@
 //! `skyfleet bench`: throughput of the ECS engine against the plain loop, in the same run.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::CliError;
@@ -33,7 +33,7 @@ pub struct BenchArgs {
     aircraft_file: PathBuf,
     /// Skip the plain-loop baseline.
     #[arg(long)]
-    no_baseline: bool,
+    pub(super) no_baseline: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub(super) json: bool,
@@ -42,9 +42,8 @@ pub struct BenchArgs {
     #[arg(long)]
     record: Option<PathBuf>,
     /// Time the engine on this scene's fleet instead: its aircraft, initial conditions,
-    /// control plans and autopilots, dt and integrator (no plain-loop baseline: the plain
-    /// loop flies held controls).
-    #[arg(long, conflicts_with_all = ["aircraft", "aircraft_file", "integrator", "dt", "no_baseline", "record"])]
+    /// control plans and autopilots, dt and integrator; the plain loop flies the same.
+    #[arg(long, conflicts_with_all = ["aircraft", "aircraft_file", "integrator", "dt", "record"])]
     pub(super) scene: Option<PathBuf>,
 }
 
@@ -89,7 +88,8 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let fleet = dispersed_cruise(&trim.state, &trim.controls, args.aircraft);
     let ecs = time_ecs(args, model, &fleet)?;
     let plain = (!args.no_baseline).then(|| time_plain(args, model, &fleet));
-    report(args, &ecs, plain.as_ref());
+    let flown = Flown { scene: None, aircraft: args.aircraft, integrator: args.integrator, dt_s: args.dt };
+    report(args, &flown, &ecs, plain.as_ref());
     if let Some(path) = &args.record {
         let run = super::bench_record::BenchRun {
             dt_s: args.dt,
@@ -127,16 +127,29 @@ fn time_plain(args: &BenchArgs, model: FlightModel, fleet: &[(State, Controls)])
     time_steps(args, fleet.len(), before, || plain.step())
 }
 
-fn report(args: &BenchArgs, ecs: &Timing, plain: Option<&Timing>) {
+/// What a timed run flew, for its report.
+pub(super) struct Flown<'a> {
+    /// The scene whose fleet it was (`bench --scene`), if any.
+    pub(super) scene: Option<&'a Path>,
+    pub(super) aircraft: usize,
+    pub(super) integrator: Integrator,
+    pub(super) dt_s: f64,
+}
+
+/// The engine's timing and the plain loop's (if timed), as text or one JSON object.
+pub(super) fn report(args: &BenchArgs, flown: &Flown<'_>, ecs: &Timing, plain: Option<&Timing>) {
     let ratio = plain.map(|p| ecs.aircraft_steps_per_s / p.aircraft_steps_per_s);
+    let integrator = format!("{:?}", flown.integrator).to_lowercase();
+    let kernel = InstructionSet::detected().name();
     if args.json {
         let value = serde_json::json!({
-            "aircraft": args.aircraft,
+            "scene": flown.scene.map(|path| path.display().to_string()),
+            "aircraft": flown.aircraft,
             "steps": args.steps,
             "threads": args.threads,
-            "integrator": format!("{:?}", args.integrator).to_lowercase(),
-            "dt_s": args.dt,
-            "instruction_set": InstructionSet::detected().name(),
+            "integrator": integrator,
+            "dt_s": flown.dt_s,
+            "instruction_set": kernel,
             "aircraft_steps_per_s": ecs.aircraft_steps_per_s,
             "ns_per_aircraft_step": 1e9 / ecs.aircraft_steps_per_s,
             "bytes_per_aircraft": ecs.bytes_per_aircraft,
@@ -147,14 +160,10 @@ fn report(args: &BenchArgs, ecs: &Timing, plain: Option<&Timing>) {
         println!("{value}");
         return;
     }
+    let scene = flown.scene.map(|path| format!("{}: ", path.display())).unwrap_or_default();
     println!(
-        "{} aircraft × {} steps, {} thread(s), {:?}, dt {} s, {} kernel",
-        args.aircraft,
-        args.steps,
-        args.threads,
-        args.integrator,
-        args.dt,
-        InstructionSet::detected().name()
+        "{scene}{} aircraft × {} steps, {} thread(s), {integrator}, dt {} s, {kernel} kernel",
+        flown.aircraft, args.steps, args.threads, flown.dt_s
     );
     print_timing("ECS engine", ecs);
     if let (Some(plain), Some(ratio)) = (plain, ratio) {

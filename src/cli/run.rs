@@ -8,7 +8,6 @@ use super::CliError;
 use crate::montecarlo::Study;
 use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, snapshot::RecordingPlan};
 use crate::scene::{self, GroupSetup, Scene};
-use crate::controls::PlanEntry;
 use crate::systems::{EventKind, Fleet, FleetConfig};
 
 /// Exit code of a run ended by SIGINT/SIGTERM (its recording is still complete).
@@ -167,8 +166,7 @@ pub fn build_fleet(scene: &Scene, groups: &[GroupSetup], recording: Option<&Reco
     let mut models = std::collections::BTreeMap::new();
     for group in groups {
         let model = *models.entry(group.model_name.clone()).or_insert_with(|| fleet.add_model(group.model));
-        let plan = (!group.plan.signals.is_empty() || group.plan.autopilot.is_some())
-            .then(|| fleet.add_plan(PlanEntry { plan: group.plan.clone(), scaling: group.scaling }));
+        let plan = group.plan_entry().map(|entry| fleet.add_plan(entry));
         fleet.spawn_planned(group.states.iter().map(|state| (model, *state, group.plan.base, plan)));
     }
     Ok(fleet)

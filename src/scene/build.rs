@@ -10,7 +10,7 @@ use super::error::{KeyPath, SceneError};
 use super::format::*;
 use super::load::{Context, Scene};
 use crate::controls::autopilot::{Autopilot, AutopilotGains, AutopilotTargets, ControlScaling, TargetChange};
-use crate::controls::{ControlPlan, Signal};
+use crate::controls::{ControlPlan, PlanEntry, Signal};
 use crate::model::airspeed::SpeedSpec;
 use crate::model::environment;
 use crate::model::propulsion;
@@ -25,6 +25,15 @@ pub struct GroupSetup {
     pub states: Vec<State>,
     pub plan: ControlPlan,
     pub scaling: ControlScaling,
+}
+
+impl GroupSetup {
+    /// The plan that flies the group's aircraft; `None` when they hold their base controls
+    /// (no signals, no autopilot).
+    pub fn plan_entry(&self) -> Option<PlanEntry> {
+        let flown = !self.plan.signals.is_empty() || self.plan.autopilot.is_some();
+        flown.then(|| PlanEntry { plan: self.plan.clone(), scaling: self.scaling })
+    }
 }
 
 impl Scene {
