@@ -18,7 +18,9 @@ pub struct PlainFleet {
     pub states: Vec<State>,
     pub controls: Vec<Controls>,
     pub model_refs: Vec<u32>,
-    /// Each aircraft's plan (an index into `plans`) and autopilot memory; `None`: held.
+    /// Each aircraft's plan (an index into `plans`) and autopilot memory, `None` if held;
+    /// empty while every aircraft holds its controls (so an open-loop fleet streams no
+    /// pilot data, as the engine's held aircraft have no `Piloting`).
     pub pilots: Vec<Option<(u32, AutopilotMemory)>>,
     pub health: Vec<Health>,
     pub dt_s: f64,
@@ -29,7 +31,7 @@ pub struct PlainFleet {
 }
 
 /// One chunk of a plain fleet's rows.
-type Rows<'a> = (&'a mut [State], &'a mut [Controls], &'a [u32], &'a mut [Option<(u32, AutopilotMemory)>], &'a mut [Health]);
+type Rows<'a> = (&'a mut [State], &'a mut [Controls], &'a [u32], Option<&'a mut [Option<(u32, AutopilotMemory)>]>, &'a mut [Health]);
 
 impl PlainFleet {
     /// A fleet of one model (more with [`Self::add_model`]); `threads` > 1 builds a pool of
@@ -74,7 +76,12 @@ impl PlainFleet {
         self.states.push(state);
         self.controls.push(controls);
         self.model_refs.push(model);
-        self.pilots.push(plan.map(|plan| (plan, AutopilotMemory::default())));
+        if plan.is_some() && self.pilots.is_empty() {
+            self.pilots.resize(self.states.len() - 1, None);
+        }
+        if plan.is_some() || !self.pilots.is_empty() {
+            self.pilots.push(plan.map(|plan| (plan, AutopilotMemory::default())));
+        }
         self.health.push(Health::default());
     }
 
@@ -83,31 +90,42 @@ impl PlainFleet {
         let (models, plans, method, dt) = (&self.models, &self.plans, self.integrator, self.dt_s);
         let time_s = self.step_index as f64 * dt;
         let run = |(states, controls, model_refs, pilots, health): Rows<'_>| {
-            let lanes = states.iter_mut().zip(controls).zip(model_refs).zip(pilots).zip(health.iter_mut()).map(
-                |((((state, controls), model), pilot), health)| step::Lane {
+            let mut pilots = pilots.map(|pilots| pilots.iter_mut());
+            let lanes = states.iter_mut().zip(controls).zip(model_refs).zip(health.iter_mut()).map(
+                |(((state, controls), model), health)| step::Lane {
                     model: &models[*model as usize],
                     state,
                     controls,
-                    pilot: pilot.as_mut().map(|(plan, memory)| Pilot { plan: &plans[*plan as usize], memory }),
+                    pilot: pilots.as_mut().and_then(Iterator::next).and_then(|pilot| pilot.as_mut()).map(|(plan, memory)| Pilot {
+                        plan: &plans[*plan as usize],
+                        memory,
+                    }),
                     health,
                 },
             );
             step::advance_all(method, dt, time_s, lanes);
         };
         let chunk = self.chunk_size;
+        let held = self.pilots.is_empty();
         match &self.pool {
             Some(pool) => pool.install(|| {
-                (
+                let rows = (
                     self.states.par_chunks_mut(chunk),
                     self.controls.par_chunks_mut(chunk),
                     self.model_refs.par_chunks(chunk),
-                    self.pilots.par_chunks_mut(chunk),
                     self.health.par_chunks_mut(chunk),
-                )
-                    .into_par_iter()
-                    .for_each(run)
+                );
+                match held {
+                    true => rows.into_par_iter().for_each(|(s, c, m, h)| run((s, c, m, None, h))),
+                    false => (rows.into_par_iter(), self.pilots.par_chunks_mut(chunk))
+                        .into_par_iter()
+                        .for_each(|((s, c, m, h), p)| run((s, c, m, Some(p), h))),
+                }
             }),
-            None => run((&mut self.states, &mut self.controls, &self.model_refs, &mut self.pilots, &mut self.health)),
+            None => {
+                let pilots = (!held).then_some(&mut self.pilots[..]);
+                run((&mut self.states, &mut self.controls, &self.model_refs, pilots, &mut self.health))
+            }
         }
         self.step_index += 1;
     }

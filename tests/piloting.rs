@@ -217,28 +217,36 @@ fn the_plain_loop_flies_the_same_pilot_bits() {
     use skyfleet::plain_loop::PlainFleet;
     let (models, plans, start) = setup();
     let reference = scalar_run(&models, &plans, start.clone());
-    for threads in [1, 2] {
+    // Reversed, the first aircraft pushed holds its controls (aircraft 44): the plain loop
+    // keeps no pilot rows until the first flown one arrives.
+    for (threads, reversed) in [(1, false), (2, false), (2, true)] {
+        let order: Vec<usize> = if reversed { (0..COUNT).rev().collect() } else { (0..COUNT).collect() };
         let mut plain = PlainFleet::new(models[0], DT_S, Integrator::Rk4, threads, 12);
         assert_eq!(plain.add_model(models[1]), 1);
         for plan in &plans {
             plain.add_plan(plan.clone());
         }
-        for row in &start {
+        for &index in &order {
+            let row = &start[index];
             plain.push_flown(row.model as u32, row.state, row.controls, row.plan.map(|plan| plan as u32));
+            if row.health.status == FlightStatus::Landed {
+                plain.health.last_mut().expect("just pushed").status = FlightStatus::Landed;
+            }
         }
-        plain.health[25].status = FlightStatus::Landed;
         (0..STEPS).for_each(|_| plain.step());
-        let rows: Vec<Row> = start
-            .iter()
-            .enumerate()
-            .map(|(index, row)| Row {
-                state: plain.states[index],
-                controls: plain.controls[index],
-                memory: plain.pilots[index].map_or_else(AutopilotMemory::default, |(_, memory)| memory),
-                health: plain.health[index],
-                ..row.clone()
-            })
-            .collect();
-        assert_eq!(bits(&rows), bits(&reference), "{threads} thread(s)");
+        assert_eq!(plain.pilots.len(), COUNT);
+        let mut rows = start.clone();
+        for (slot, &index) in order.iter().enumerate() {
+            rows[index].state = plain.states[slot];
+            rows[index].controls = plain.controls[slot];
+            rows[index].memory = plain.pilots[slot].map_or_else(AutopilotMemory::default, |(_, memory)| memory);
+            rows[index].health = plain.health[slot];
+        }
+        assert_eq!(bits(&rows), bits(&reference), "{threads} thread(s), reversed: {reversed}");
     }
+    // A fleet that only holds its controls keeps no pilot rows at all.
+    let mut held = PlainFleet::new(models[0], DT_S, Integrator::Rk4, 1, 12);
+    held.push(start[4].state, start[4].controls);
+    held.step();
+    assert!(held.pilots.is_empty() && held.states[0] != start[4].state);
 }
