@@ -28,7 +28,8 @@ pub struct Aircraft {
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct FlightState(pub State);
 
-/// The control inputs u, written by the Controls set.
+/// The control inputs u held during a step; a piloted aircraft's are written by its plan (in the
+/// Motion pass, or in the Controls set on observation ticks).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ControlInputs(pub Controls);
 

@@ -1,8 +1,9 @@
 //! Motion set: the fused integrator. One pass over contiguous component slices per step;
 //! piloted aircraft take u_k from their plan, then every RK4 stage of every aircraft calls
 //! the same model blocks in the same order, eight aircraft at a time so that the stages'
-//! transcendental functions run in vector lanes (`crate::step::advance_all`). Monte Carlo samples' outcome trackers follow their step in
-//! the same pass, while the chunk's data is still in cache (`super::montecarlo`).
+//! transcendental functions run in vector lanes (`crate::step::advance_all`). Monte Carlo
+//! samples' outcome trackers follow their step in the same pass, while the chunk's data is
+//! still in cache (`super::montecarlo`).
 
 use bevy_ecs::prelude::*;
 
@@ -23,6 +24,16 @@ pub fn observe_motion(mut query: Query<(&FlightState, &mut MotionOutputs)>) {
     }
 }
 
+/// What the pass reads and writes of each aircraft.
+type StepRow = (
+    &'static mut FlightState,
+    &'static mut ControlInputs,
+    &'static Aircraft,
+    &'static mut Status,
+    Option<&'static mut Piloting>,
+    Option<&'static mut OutcomeTracker>,
+);
+
 /// Steps every flying aircraft by dt: the whole RK4 (or RK2, Euler) per aircraft, over the
 /// dense table slices, in parallel chunks above the pool's threshold. Piloted aircraft get
 /// their u_k from their plan first, in the same pass (except on observation ticks, where the
@@ -35,7 +46,7 @@ pub fn integrate_fleet(
     workers: Res<WorkerPool>,
     tracker_settings: Option<Res<TrackerSettings>>,
     mut pending: ResMut<PendingChanges>,
-    mut query: Query<(&mut FlightState, &mut ControlInputs, &Aircraft, &mut Status, Option<&mut Piloting>, Option<&mut OutcomeTracker>)>,
+    mut query: Query<StepRow>,
 ) {
     let settings = tracker_settings.map_or_else(TrackerSettings::default, |settings| *settings);
     let plans = (!clock.is_observation_tick()).then_some(&plans.0[..]);

@@ -105,7 +105,7 @@ fn setup() -> ([FlightModel; 2], Vec<PlanEntry>, Vec<Row>) {
     let models = models();
     let point = closed_form_level_trim(&models[0], 9000.0, SpeedSpec::Mach(0.7)).expect("trim exists");
     let trim = (point.state, point.controls);
-    (models.clone(), plans(&models[0], &trim), fleet(&trim))
+    (models, plans(&models[0], &trim), fleet(&trim))
 }
 
 fn lanes<'a>(models: &'a [FlightModel; 2], plans: &'a [PlanEntry], rows: &'a mut [Row]) -> impl Iterator<Item = Lane<'a>> {
@@ -176,7 +176,7 @@ fn every_instruction_set_flies_the_scalar_pilot_bits() {
 fn fly_fleet(threads: usize, observe_every: u64, start: &[Row], models: &[FlightModel; 2], plans: &[PlanEntry]) -> Vec<Row> {
     let config = FleetConfig { threads, observe_every, parallel_threshold: 16, chunk_size: 12, dt_s: DT_S, ..FleetConfig::default() };
     let mut fleet = Fleet::new(config).expect("fleet builds");
-    let model_refs = models.clone().map(|model| fleet.add_model(model));
+    let model_refs = models.map(|model| fleet.add_model(model));
     let plan_ids: Vec<u32> = plans.iter().map(|plan| fleet.add_plan(plan.clone())).collect();
     let spawned = start.iter().map(|row| (model_refs[row.model], row.state, row.controls, row.plan.map(|plan| plan_ids[plan])));
     fleet.spawn_planned(spawned);
