@@ -1,8 +1,9 @@
-//! Controls set, on observation ticks: each piloted aircraft's u_k from its plan (scheduled
-//! signals on the base controls) and autopilot, before the observed blocks run, so that
-//! they see the u the step will hold. On other ticks the Motion set's pass flies the pilots
-//! itself, aircraft by aircraft just before their step (`crate::step::advance_all`), with
-//! the air its first stage computes anyway: the same functions, the same bits.
+//! Controls set, on ticks where u_k is read before Motion (observation ticks, the recorder's
+//! watch ticks): each piloted aircraft's u_k from its plan (scheduled signals on the base
+//! controls) and autopilot, before the observed blocks run, so that they see the u the step
+//! will hold. On other ticks the Motion set's pass flies the pilots itself, aircraft by
+//! aircraft just before their step (`crate::step::advance_all`), with the air its first
+//! stage computes anyway: the same functions, the same bits.
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
@@ -34,8 +35,28 @@ impl Piloting {
     }
 }
 
+/// Steps between the ticks on which something besides the observation sets reads u_k
+/// before Motion runs: the recorder's watch samples (0: nothing does). On those ticks the
+/// Controls set flies the pilots too.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EarlyControlReads {
+    pub every_steps: u64,
+}
+
+/// Whether the Controls set flies the pilots this tick, because u_k is read before Motion
+/// (observation ticks and [`EarlyControlReads`] ticks); otherwise the Motion pass does.
+pub fn controls_set_flies(clock: &SimClock, reads: Option<&EarlyControlReads>) -> bool {
+    let early = reads.is_some_and(|reads| reads.every_steps != 0 && clock.step_index.is_multiple_of(reads.every_steps));
+    clock.is_observation_tick() || early
+}
+
+/// Run condition of [`apply_control_plans`]: [`controls_set_flies`].
+pub fn pilots_fly_in_controls(clock: Res<SimClock>, reads: Option<Res<EarlyControlReads>>) -> bool {
+    controls_set_flies(&clock, reads.as_deref())
+}
+
 /// Writes every flying piloted aircraft's `ControlInputs` for the tick starting at t_k
-/// (observation ticks: see the module documentation).
+/// (on the ticks [`controls_set_flies`] names: see the module documentation).
 pub fn apply_control_plans(
     clock: Res<SimClock>,
     plans: Res<ControlPlans>,

@@ -4,10 +4,10 @@ use bevy_ecs::prelude::*;
 
 use super::components::*;
 use super::controls::{ControlPlans, Piloting};
-use crate::controls::PlanEntry;
 use super::events::{EventCounts, EventLog, FleetEvent};
 use super::motion::PendingChanges;
 use super::schedule::build_schedule;
+use crate::controls::PlanEntry;
 use crate::integrator::Integrator;
 use crate::model::{Controls, FlightModel, State};
 use crate::step::Health;

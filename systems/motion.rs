@@ -8,7 +8,7 @@
 use bevy_ecs::prelude::*;
 
 use super::components::*;
-use super::controls::{ControlPlans, Piloting};
+use super::controls::{ControlPlans, EarlyControlReads, Piloting, controls_set_flies};
 use super::montecarlo::{OutcomeTracker, TrackedRows, TrackerSettings, TrackingStep};
 use crate::controls::PlanEntry;
 use crate::step;
@@ -36,20 +36,21 @@ type StepRow = (
 
 /// Steps every flying aircraft by dt: the whole RK4 (or RK2, Euler) per aircraft, over the
 /// dense table slices, in parallel chunks above the pool's threshold. Piloted aircraft get
-/// their u_k from their plan first, in the same pass (except on observation ticks, where the
-/// Controls set has set it already). Aircraft with an [`OutcomeTracker`] have it follow the
+/// their u_k from their plan first, in the same pass (unless the Controls set has set it
+/// already: [`controls_set_flies`]). Aircraft with an [`OutcomeTracker`] have it follow the
 /// step, chunk by chunk right after it.
 pub fn integrate_fleet(
     clock: Res<SimClock>,
     models: Res<ModelTable>,
     plans: Res<ControlPlans>,
+    early_reads: Option<Res<EarlyControlReads>>,
     workers: Res<WorkerPool>,
     tracker_settings: Option<Res<TrackerSettings>>,
     mut pending: ResMut<PendingChanges>,
     mut query: Query<StepRow>,
 ) {
     let settings = tracker_settings.map_or_else(TrackerSettings::default, |settings| *settings);
-    let plans = (!clock.is_observation_tick()).then_some(&plans.0[..]);
+    let plans = (!controls_set_flies(&clock, early_reads.as_deref())).then_some(&plans.0[..]);
     let step = StepContext { clock: *clock, models: &models.0, plans, tracking: TrackingStep::at(&clock, &settings) };
     // All these components use table storage, so the query is always dense.
     let tables = query.contiguous_iter_mut().expect("fleet components use table storage");
@@ -70,7 +71,7 @@ pub fn integrate_fleet(
 struct StepContext<'a> {
     clock: SimClock,
     models: &'a [crate::model::FlightModel],
-    /// The plans that fly piloted aircraft in this pass (`None` on observation ticks).
+    /// The plans that fly piloted aircraft in this pass (`None` when the Controls set did).
     plans: Option<&'a [PlanEntry]>,
     tracking: TrackingStep,
 }

@@ -15,6 +15,7 @@ use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
 use bevy_ecs::prelude::*;
 
 use super::components::*;
+use super::controls::EarlyControlReads;
 use super::events::EventLog;
 use super::fleet::Fleet;
 use super::motion::integrate_fleet;
@@ -257,6 +258,9 @@ pub fn add_recorder_systems(fleet: &mut Fleet) -> Result<(), RecordError> {
     schedule.add_systems(sample_watch.in_set(FlightSet::Motion).before(integrate_fleet));
     schedule.add_systems(record_output.in_set(FlightSet::Output).before(advance_clock));
     let world = fleet.world_mut();
+    // The watch samples read u_k before Motion: the Controls set flies the pilots then.
+    let every_steps = world.get_resource::<Recorder>().map_or(0, |recorder| recorder.plan.watch_every_steps);
+    world.insert_resource(EarlyControlReads { every_steps });
     let built = schedule.initialize(world).map_err(|e| e.to_string(schedule.graph(), world));
     *fleet.schedule_mut() = schedule;
     built.map(|_| ()).map_err(|message| RecordError::Config(format!("the fleet schedule with the recorder: {message}")))

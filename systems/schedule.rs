@@ -11,10 +11,10 @@ use super::components::SimClock;
 /// before it; what each reads and writes:
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FlightSet {
-    /// Control inputs u_k of piloted aircraft, on observation ticks (so that the observed
-    /// blocks see them; on other ticks the Motion pass flies the pilots itself). Reads
-    /// `FlightState`, `Status`, `ModelRef`, `ControlPlans`, `SimClock`; writes
-    /// `ControlInputs`, `Piloting`.
+    /// Control inputs u_k of piloted aircraft, on ticks where u_k is read before Motion
+    /// (observation and watch ticks; on other ticks the Motion pass flies the pilots
+    /// itself). Reads `FlightState`, `Status`, `ModelRef`, `ControlPlans`,
+    /// `EarlyControlReads`, `SimClock`; writes `ControlInputs`, `Piloting`.
     Controls,
     /// Flight Environment block, on observation ticks. Reads `FlightState`; writes
     /// `EnvironmentOut`, `AirDataOut`.
@@ -26,7 +26,7 @@ pub enum FlightSet {
     /// `EnvironmentOut`, `AirDataOut`; writes `AeroOut`.
     Aerodynamics,
     /// Motion: captures `MotionOutputs` on observation ticks, then the fused pass: piloted
-    /// aircraft take u_k from their plans (except on observation ticks), the integrator steps
+    /// aircraft take u_k from their plans (unless the Controls set did), the integrator steps
     /// every flying aircraft (all blocks, every stage) and Monte Carlo samples' trackers
     /// follow the step, one pass over the data. Reads `ModelRef`, `ControlPlans`; writes
     /// `ControlInputs`, `Piloting`, `FlightState`, `Status`, `PendingChanges`,
@@ -70,7 +70,7 @@ pub fn build_schedule() -> Schedule {
         )
             .chain(),
     );
-    schedule.add_systems(controls::apply_control_plans.in_set(FlightSet::Controls).run_if(observation_tick));
+    schedule.add_systems(controls::apply_control_plans.in_set(FlightSet::Controls).run_if(controls::pilots_fly_in_controls));
     schedule.add_systems(observe::observe_environment.in_set(FlightSet::Environment).run_if(observation_tick));
     schedule.add_systems(observe::observe_propulsion.in_set(FlightSet::Propulsion).run_if(observation_tick));
     schedule.add_systems(observe::observe_aerodynamics.in_set(FlightSet::Aerodynamics).run_if(observation_tick));

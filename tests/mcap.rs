@@ -1,7 +1,8 @@
 //! Recordings read back with the mcap crate: every message decoded dynamically with the
 //! schema stored in the file, topics and channel counts, metadata, attachments, events,
 //! determinism; a run killed mid-flight recovered up to its last flush; a run interrupted
-//! with SIGINT finished as a complete, valid file.
+//! with SIGINT finished as a complete, valid file; watch samples of a piloted aircraft hold
+//! the controls of their step.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -327,4 +328,50 @@ fn sigint_ends_the_run_at_a_step_and_finishes_the_file() {
     let inspection = inspect_bytes(&bytes).unwrap();
     assert!(inspection.complete && inspection.stopped_by.is_none());
     assert!(inspection.duration_s() >= 1.0 && inspection.duration_s() < 10_000.0);
+}
+
+#[test]
+fn watch_samples_hold_the_controls_of_their_step_when_the_pass_flies_the_pilots() {
+    use skyfleet::controls::{AutopilotMemory, Pilot};
+    use skyfleet::step::{self, Health, Lane};
+    // The climb scene cut to 0.3 s (its turn at 0.2 s), the fleet snapshot at 2 Hz but the
+    // watch list at 100 Hz: most watch ticks are no observation ticks, and on those the
+    // Controls set must still set u_k before the watch sample reads it (the Motion pass
+    // would set it only later).
+    let out = scratch("watch_controls.mcap");
+    let text = std::fs::read_to_string("scenes/climb_10km.toml").expect("shipped scene");
+    let bizjet = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/bizjet.toml");
+    let text = text
+        .replace("duration_s = 1100.0", "duration_s = 0.3")
+        .replace("at_s = 800.0", "at_s = 0.2")
+        .replace("\"aircraft/bizjet.toml\"", &format!("{bizjet:?}"))
+        .replace("\"out/climb_10km.mcap\"", &format!("{:?}", out.display().to_string()))
+        .replace("watch_rate_hz = 10.0", "watch_rate_hz = 100.0");
+    let scene_path = scratch("watch_controls.toml");
+    std::fs::write(&scene_path, &text).unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(["run", scene_path.to_str().unwrap(), "--quiet"]).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    // The reference: the scene's one aircraft flown by its plan, step by step.
+    let scene = skyfleet::scene::load(&scene_path).expect("scene loads");
+    let group = &scene.groups().expect("scene builds")[0];
+    let plan = group.plan_entry().expect("the climb is flown by its autopilot");
+    let (mut state, mut controls, mut memory, mut health) = (group.states[0], plan.plan.base, AutopilotMemory::default(), Health::default());
+    let mut held = Vec::new();
+    for k in 0..30 {
+        let pilot = Some(Pilot { plan: &plan, memory: &mut memory });
+        let lane = Lane { model: &group.model, state: &mut state, controls: &mut controls, pilot, health: &mut health };
+        step::advance_lane(scene.file.simulation.integrator, 0.01, k as f64 * 0.01, lane);
+        held.push(controls);
+    }
+    let (messages, error) = decode_all(&std::fs::read(&out).unwrap());
+    assert!(error.is_none(), "{error:?}");
+    let samples: Vec<_> = messages.iter().filter(|(topic, ..)| topic == "/aircraft/0000/state").collect();
+    assert!(samples.len() >= 30, "{} watch samples", samples.len());
+    let first_ns = samples[0].1;
+    for (_, log_time, message, _) in samples.iter().filter(|(_, t, ..)| ((t - first_ns) / 10_000_000) < 30) {
+        let k = ((log_time - first_ns) / 10_000_000) as usize;
+        let recorded = (f64_field(message, "fuel_demand"), f64_field(message, "tail_rad"));
+        assert_eq!(recorded, (held[k].fuel_demand, held[k].tail_rad), "watch sample at step {k}");
+    }
+    assert_ne!(held[29].tail_rad, held[0].tail_rad, "the autopilot moved the tail");
 }

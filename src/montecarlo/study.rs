@@ -14,14 +14,13 @@ use super::outcomes::OutcomeSet;
 use super::paths::{self, Target};
 use super::spec::{DispersionSpec, DistributionKind, MonteCarloSection};
 use super::{MonteCarloError, Shard};
-use crate::controls::ControlPlan;
 use crate::controls::autopilot::ControlScaling;
+use crate::controls::{ControlPlan, PlanEntry};
 use crate::model::{AircraftDefinition, FlightModel, State};
 use crate::record::{self, RecordingConfig, interrupt::InterruptFlag};
 use crate::scene::format::{FleetGroup, Output, SceneFile};
 use crate::scene::{KeyPath, Scene, SceneError, build, validate};
 use crate::step::FlightStatus;
-use crate::controls::PlanEntry;
 use crate::systems::montecarlo::{FanRecorder, OutcomeTracker, TrackerSettings, add_montecarlo_systems};
 use crate::systems::{Aircraft, Fleet, FleetConfig, FleetEvent};
 
