@@ -108,9 +108,8 @@ pub fn advance_lane(integrator: Integrator, dt_s: f64, time_s: f64, lane: Lane<'
     if health.status != FlightStatus::Flying {
         return StepChange::default();
     }
-    if let Some(Pilot { plan, memory }) = pilot {
-        let atmosphere = environment::evaluate(state.altitude_m, &model.environment).atmosphere;
-        *controls = plan.command(time_s, dt_s, state, &atmosphere, memory);
+    if let Some(mut pilot) = pilot {
+        *controls = pilot.command(model, time_s, dt_s, state);
     }
     advance(model, integrator, dt_s, time_s, state, controls, health)
 }
@@ -171,7 +170,7 @@ fn advance_batch_lanes(integrator: Integrator, dt_s: f64, time_s: f64, batch: &m
     let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
     let models: [&FlightModel; LANES] = std::array::from_fn(|lane| batch[lane].model);
     let first_stage = StateTerms::for_lanes(&states);
-    fly_pilots(time_s, dt_s, batch, &states, &first_stage);
+    fly_pilots(time_s, dt_s, batch, &models, &states, &first_stage);
     let prepared = FlightModel::prepare_lanes(models, std::array::from_fn(|lane| &*batch[lane].controls));
     let mut rates = BatchRates { models: &models, prepared: &prepared, first_stage: Some(first_stage) };
     let next = integrator::step_lanes(integrator, &states, dt_s, &mut rates);
@@ -185,14 +184,20 @@ fn advance_batch_lanes(integrator: Integrator, dt_s: f64, time_s: f64, batch: &m
 /// The batch's pilots set u_k from x_k, reading the air from the first stage's terms (the
 /// environment block's atmosphere, as [`advance_lane`] computes it).
 #[inline(always)]
-fn fly_pilots(time_s: f64, dt_s: f64, batch: &mut [Lane<'_>; LANES], states: &[State; LANES], terms: &[StateTerms; LANES]) {
+fn fly_pilots(
+    time_s: f64,
+    dt_s: f64,
+    batch: &mut [Lane<'_>; LANES],
+    models: &[&FlightModel; LANES],
+    states: &[State; LANES],
+    terms: &[StateTerms; LANES],
+) {
     if batch.iter().all(|lane| lane.pilot.is_none()) {
         return;
     }
-    let atmospheres = std::array::from_fn(|lane| {
-        environment::evaluate_with(states[lane].altitude_m, &terms[lane].altitude, &batch[lane].model.environment).atmosphere
-    });
-    let commands = controls::command_lanes(time_s, dt_s, batch.each_mut().map(|lane| lane.pilot.as_mut()), states, &atmospheres);
+    let altitudes = terms.map(|terms| terms.altitude);
+    let pilots = batch.each_mut().map(|lane| lane.pilot.as_mut());
+    let commands = controls::command_lanes(time_s, dt_s, pilots, models, states, &altitudes);
     for (lane, command) in batch.iter_mut().zip(commands) {
         if let Some(controls) = command {
             *lane.controls = controls;

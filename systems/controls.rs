@@ -12,7 +12,7 @@ use super::components::*;
 use crate::controls::autopilot::AutopilotMemory;
 use crate::controls::{self, Pilot, PlanEntry};
 use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
-use crate::model::environment::{self, AltitudeTerms, Atmosphere};
+use crate::model::environment::AltitudeTerms;
 use crate::model::{FlightModel, State};
 use crate::step::FlightStatus;
 
@@ -124,11 +124,10 @@ impl PilotContext<'_> {
         }
     }
 
-    /// One aircraft: [`PlanEntry::command`] with the air at its altitude.
+    /// One aircraft: [`Pilot::command`].
     fn one(&self, lane: PilotLane<'_>) {
-        if let Some(Pilot { plan, memory }) = lane.pilot {
-            let atmosphere = environment::evaluate(lane.state.altitude_m, &lane.model.environment).atmosphere;
-            *lane.controls = plan.command(self.time_s, self.dt_s, lane.state, &atmosphere, memory);
+        if let Some(mut pilot) = lane.pilot {
+            *lane.controls = pilot.command(lane.model, self.time_s, self.dt_s, lane.state);
         }
     }
 }
@@ -141,8 +140,8 @@ struct PilotLane<'a> {
     controls: &'a mut crate::model::Controls,
 }
 
-/// [`LANES`] aircraft's controls as a kernel compiled per instruction set: the air at their
-/// altitudes in vector lanes (the terms the step's first stage computes), then
+/// [`LANES`] aircraft's controls as a kernel compiled per instruction set: their altitudes'
+/// terms in vector lanes (those the step's first stage computes), then
 /// [`controls::command_lanes`]. Lane by lane the bits of [`PilotContext::one`].
 struct PilotBatch<'a> {
     time_s: f64,
@@ -156,11 +155,9 @@ impl LaneKernel for PilotBatch<'_> {
     fn run(self) {
         let PilotBatch { time_s, dt_s, mut batch } = self;
         let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
-        let terms = AltitudeTerms::for_lanes(&states.map(|state| state.altitude_m));
-        let atmospheres: [Atmosphere; LANES] = std::array::from_fn(|lane| {
-            environment::evaluate_with(states[lane].altitude_m, &terms[lane], &batch[lane].model.environment).atmosphere
-        });
-        let commands = controls::command_lanes(time_s, dt_s, batch.each_mut().map(|lane| lane.pilot.as_mut()), &states, &atmospheres);
+        let altitudes = AltitudeTerms::for_lanes(&states.map(|state| state.altitude_m));
+        let models = batch.each_ref().map(|lane| lane.model);
+        let commands = controls::command_lanes(time_s, dt_s, batch.each_mut().map(|lane| lane.pilot.as_mut()), &models, &states, &altitudes);
         for (lane, command) in batch.iter_mut().zip(commands) {
             if let Some(controls) = command {
                 *lane.controls = controls;

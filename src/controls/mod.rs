@@ -12,8 +12,8 @@ pub use autopilot::{Autopilot, AutopilotMemory, AutopilotTargets, ControlScaling
 pub use signal::{ControlChannel, Shape, Signal};
 
 use crate::maths::lanes::LANES;
-use crate::model::environment::Atmosphere;
-use crate::model::{Controls, State};
+use crate::model::environment::{self, AltitudeTerms, Atmosphere};
+use crate::model::{Controls, FlightModel, State};
 
 /// Everything that drives one aircraft's controls: the initial (usually trim) u, scheduled
 /// signals added to it, and optionally an autopilot that overrides the channels it flies.
@@ -69,18 +69,32 @@ pub struct Pilot<'a> {
     pub memory: &'a mut AutopilotMemory,
 }
 
-/// [`PlanEntry::command`] of [`LANES`] aircraft at once, for the lanes that have a pilot
-/// (the others are `None`): the airspeed targets' conversions run in vector lanes
+impl Pilot<'_> {
+    /// u_k of an aircraft of `model` at x_k: [`PlanEntry::command`] with the air of the
+    /// model's environment block at x_k.
+    pub fn command(&mut self, model: &FlightModel, time_s: f64, dt_s: f64, state: &State) -> Controls {
+        let atmosphere = environment::evaluate(state.altitude_m, &model.environment).atmosphere;
+        self.plan.command(time_s, dt_s, state, &atmosphere, self.memory)
+    }
+}
+
+/// [`Pilot::command`] of [`LANES`] aircraft at once, for the lanes that have a pilot (the
+/// others are `None`), from their altitudes' terms (computed in lanes by the caller): the
+/// airspeed targets' conversions run in vector lanes
 /// ([`crate::model::airspeed::true_airspeeds_lanes`]), then each autopilot's loops. Lane by
-/// lane the bits of [`PlanEntry::command`].
+/// lane the bits of [`Pilot::command`].
 #[inline(always)]
 pub fn command_lanes(
     time_s: f64,
     dt_s: f64,
     mut pilots: [Option<&mut Pilot<'_>>; LANES],
+    models: &[&FlightModel; LANES],
     states: &[State; LANES],
-    atmospheres: &[Atmosphere; LANES],
+    altitudes: &[AltitudeTerms; LANES],
 ) -> [Option<Controls>; LANES] {
+    let atmospheres: [Atmosphere; LANES] = std::array::from_fn(|lane| {
+        environment::evaluate_with(states[lane].altitude_m, &altitudes[lane], &models[lane].environment).atmosphere
+    });
     let mut targets = [AutopilotTargets::default(); LANES];
     let mut speed_targets = [None; LANES];
     for (lane, pilot) in pilots.iter_mut().enumerate() {
@@ -91,7 +105,7 @@ pub fn command_lanes(
             speed_targets[lane] = autopilot.speed_target(&targets[lane], pilot.memory);
         }
     }
-    let wanted_mps = autopilot::true_airspeeds_of(&speed_targets, atmospheres);
+    let wanted_mps = autopilot::true_airspeeds_of(&speed_targets, &atmospheres);
     let mut commands = [None; LANES];
     for (lane, pilot) in pilots.into_iter().enumerate() {
         let Some(Pilot { plan, memory }) = pilot else { continue };
