@@ -17,6 +17,9 @@ use skyfleet::record::inspect::inspect_bytes;
 use skyfleet::record::recover::recover;
 use skyfleet::record::{self, RecordingConfig, RecordingPlan, RecordingSummary, epoch, topics};
 use skyfleet::systems::{Fleet, FleetConfig};
+
+mod common;
+use common::assert_every_reader_accepts;
 use skyfleet::trim::closed_form_level_trim;
 
 fn scratch(name: &str) -> PathBuf {
@@ -120,12 +123,14 @@ fn decode_all(bytes: &[u8]) -> (Vec<(String, u64, DynamicMessage, Vec<u8>)>, Opt
     (messages, None)
 }
 
+
 #[test]
 fn every_message_decodes_with_its_schema_and_the_file_is_complete() {
     let path = scratch("complete.mcap");
     let summary = record_fleet(&path, 12, 2, 4, 5.0);
     assert!(!record::part_path(&path).exists(), "the .part file is renamed when finished");
     let bytes = std::fs::read(&path).unwrap();
+    assert_every_reader_accepts(&bytes);
     let index = Summary::read(&bytes).expect("summary reads").expect("a finished file has a summary");
     let stats = index.stats.as_ref().expect("statistics");
     assert_eq!(stats.message_count, summary.totals.messages);
@@ -285,6 +290,7 @@ fn a_killed_run_is_recovered_up_to_its_last_flush() {
     assert!((report.metadata, report.attachments) == (1, 1));
 
     let recovered = std::fs::read(&recovered_path).unwrap();
+    assert_every_reader_accepts(&recovered);
     let index = Summary::read(&recovered).unwrap().expect("the recovered file is complete");
     assert_eq!(index.stats.unwrap().message_count as usize, flushed.len());
     let (messages, error) = decode_all(&recovered);
@@ -321,6 +327,7 @@ fn sigint_ends_the_run_at_a_step_and_finishes_the_file() {
     assert!(out.exists() && !part.exists(), "finished and renamed");
 
     let bytes = std::fs::read(&out).unwrap();
+    assert_every_reader_accepts(&bytes);
     let index = Summary::read(&bytes).unwrap().expect("complete file");
     let (messages, error) = decode_all(&bytes);
     assert_eq!(error, None);
@@ -374,4 +381,31 @@ fn watch_samples_hold_the_controls_of_their_step_when_the_pass_flies_the_pilots(
         assert_eq!(recorded, (held[k].fuel_demand, held[k].tail_rad), "watch sample at step {k}");
     }
     assert_ne!(held[29].tail_rad, held[0].tail_rad, "the autopilot moved the tail");
+}
+
+/// A recording of the order older builds wrote (channels, then the metadata record, which
+/// closed a chunk of channels alone) comes out of `recover` with every chunk holding messages.
+#[test]
+fn recover_rewrites_a_file_with_an_empty_first_chunk_into_one_every_reader_accepts() {
+    let path = scratch("empty-first-chunk.mcap");
+    let mut writer = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .create(std::io::BufWriter::new(std::fs::File::create(&path).unwrap()))
+        .unwrap();
+    let schema = writer.add_schema("skyfleet.Test", "protobuf", b"").unwrap();
+    let channel = writer.add_channel(schema, "/test", "protobuf", &Default::default()).unwrap();
+    writer.write_metadata(&mcap::records::Metadata { name: "skyfleet".into(), metadata: Default::default() }).unwrap();
+    for i in 1..=5u64 {
+        let header = mcap::records::MessageHeader { channel_id: channel, sequence: i as u32, log_time: i * 1000, publish_time: i * 1000 };
+        writer.write_to_known_channel(&header, &[i as u8]).unwrap();
+    }
+    writer.finish().unwrap();
+    drop(writer);
+    let old = Summary::read(&std::fs::read(&path).unwrap()).unwrap().unwrap();
+    assert!(old.chunk_indexes[0].message_index_offsets.is_empty(), "the old order leaves an empty first chunk");
+
+    let recovered = scratch("empty-first-chunk-recovered.mcap");
+    let report = recover(&path, &recovered).expect("recovers");
+    assert_eq!((report.messages, report.metadata, report.channels, report.stopped_by), (5, 1, 1, None));
+    assert_every_reader_accepts(&std::fs::read(&recovered).unwrap());
 }

@@ -13,6 +13,9 @@ use mcap::read::{MessageStream, Summary};
 use skyfleet::model::airspeed::{self, SpeedSpec};
 use skyfleet::model::environment;
 
+mod common;
+use common::assert_every_reader_accepts;
+
 const SAMPLES: usize = 24;
 
 fn out_dir(name: &str) -> PathBuf {
@@ -98,6 +101,7 @@ fn check_files(folder: &Path, outcomes: &HashMap<String, Vec<f64>>) {
         assert!(histograms >= 5, "{histograms} histograms {extension}: {plots:?}");
     }
     let recording = std::fs::read(folder.join("watch.mcap")).expect("watch.mcap written");
+    assert_every_reader_accepts(&recording);
     let index = Summary::read(&recording).expect("summary reads").expect("a finished file has a summary");
     assert!(!index.channels.is_empty());
     let messages = MessageStream::new(&recording).expect("starts with magic").map(|m| m.expect("message reads")).count();
@@ -237,6 +241,7 @@ fn an_interrupted_study_finishes_its_recording_and_writes_no_outcomes() {
     let info = inspect_bytes(&recording).expect("reads");
     assert!(info.duration_s() >= 1.0 && info.duration_s() < 299.0, "{} s recorded", info.duration_s());
     assert!(Summary::read(&recording).unwrap().is_some(), "a complete file with its summary");
+    assert_every_reader_accepts(&recording);
     assert!(MessageStream::new(&recording).unwrap().all(|m| m.is_ok()));
     assert!(!out.join("outcomes.csv").exists() && !out.join("summary.json").exists(), "no outcomes of an unfinished study");
 }

@@ -67,29 +67,53 @@ struct IdMap {
     channels: HashMap<u16, u16>,
 }
 
-/// Copies every readable record of `bytes` into `writer`, up to the first error.
+/// Copies every readable record of `bytes` into `writer`, up to the first error, in two
+/// passes: the metadata and attachments first, then the schemas, channels and messages. A
+/// metadata record or attachment closes the open chunk, so written in file order after the
+/// channels of an older recording it would leave a chunk without messages, which strict
+/// readers (Foxglove) refuse.
 fn copy_records<W: std::io::Write + std::io::Seek>(bytes: &[u8], writer: &mut mcap::Writer<W>) -> Result<RecoveryReport, RecordError> {
     let mut report = RecoveryReport::default();
-    let records = ChunkFlattener::new_with_options(bytes, Options::IgnoreEndMagic.into())?;
     let mut ids = IdMap::default();
-    for record in records {
-        let record = match record {
-            Ok(record) => record,
-            Err(error) => {
-                report.stopped_by = Some(error.to_string());
+    for pass in [Pass::OutsideChunks, Pass::Chunked] {
+        report.stopped_by = None;
+        for record in ChunkFlattener::new_with_options(bytes, Options::IgnoreEndMagic.into())? {
+            let record = match record {
+                Ok(record) => record,
+                Err(error) => {
+                    report.stopped_by = Some(error.to_string());
+                    break;
+                }
+            };
+            if matches!(record, Record::DataEnd(_)) {
+                // The summary section repeats schemas and channels: the data section is all.
                 break;
             }
-        };
-        if matches!(record, Record::DataEnd(_)) {
-            // The summary section repeats schemas and channels: the data section is all.
-            break;
+            if pass.copies(&record) {
+                copy_record(record, writer, &mut ids, &mut report)?;
+            }
         }
-        copy_record(record, writer, &mut ids, &mut report)?;
     }
     if report.stopped_by.is_none() && mcap::read::footer(bytes).is_err() {
         report.stopped_by = Some("the file ends without a footer".into());
     }
     Ok(report)
+}
+
+/// Which records a pass of [`copy_records`] copies.
+#[derive(Clone, Copy)]
+enum Pass {
+    /// Metadata and attachments: records written outside chunks.
+    OutsideChunks,
+    /// Everything else: schemas, channels and messages.
+    Chunked,
+}
+
+impl Pass {
+    fn copies(self, record: &Record<'_>) -> bool {
+        let outside = matches!(record, Record::Metadata(_) | Record::Attachment { .. });
+        outside == matches!(self, Pass::OutsideChunks)
+    }
 }
 
 fn copy_record<W: std::io::Write + std::io::Seek>(

@@ -86,8 +86,11 @@ pub(crate) struct RecordWriter {
     poses: PosesInFrame,
 }
 
-/// Opens the MCAP writer on `file`: header, schemas, channels, the metadata record and the
-/// attachments (all before the first chunk, so a truncated file keeps them).
+/// Opens the MCAP writer on `file`: header, the metadata record and the attachments (before
+/// the first chunk, so a truncated file keeps them), then the schemas and channels, which
+/// open the first chunk. In that order every chunk holds messages: a metadata record written
+/// after the channels would close a chunk of schemas and channels alone, which Foxglove's
+/// indexed reader refuses ("Chunks without message indexes") and reads as starting at 1970.
 pub(crate) fn open(
     file: File,
     config: &RecordingConfig,
@@ -100,7 +103,6 @@ pub(crate) fn open(
         .compression_level(ZSTD_LEVEL)
         .compression_threads(0);
     let mut mcap = options.create(BufWriter::with_capacity(1 << 20, file))?;
-    let channels = add_channels(&mut mcap, &config.watch_list)?;
     mcap.write_metadata(&mcap::records::Metadata { name: topics::METADATA_NAME.to_string(), metadata })?;
     for attachment in &config.attachments {
         mcap.attach(&mcap::Attachment {
@@ -111,6 +113,7 @@ pub(crate) fn open(
             data: std::borrow::Cow::Borrowed(&attachment.data),
         })?;
     }
+    let channels = add_channels(&mut mcap, &config.watch_list)?;
     let max_channel = channels.watch.iter().map(|w| w.state.max(w.fix).max(w.transform)).max().unwrap_or(channels.log);
     let sink = Sink {
         mcap,
