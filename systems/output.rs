@@ -248,6 +248,15 @@ pub fn watch_state(model: &FlightModel, clock: &SimClock, id: u32, x: &State, u:
         rolling_moment_nm: aero.rolling_moment_nm,
         lift_coefficient: aero.lift_coefficient,
         alpha_dot_radps,
+        bank_deg: x.bank_rad.to_degrees(),
+        flight_path_deg: x.flight_path_rad.to_degrees(),
+        heading_deg: x.heading_rad.to_degrees(),
+        alpha_deg: x.alpha_rad.to_degrees(),
+        roll_rate_degps: x.roll_rate_radps.to_degrees(),
+        pitch_rate_degps: x.pitch_rate_radps.to_degrees(),
+        tail_deg: u.tail_rad.to_degrees(),
+        aileron_deg: u.aileron_rad.to_degrees(),
+        flap_deg: u.flap_rad.to_degrees(),
     }
 }
 

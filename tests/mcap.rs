@@ -149,7 +149,7 @@ fn every_message_decodes_with_its_schema_and_the_file_is_complete() {
     assert_eq!(count("/aircraft/0003/transform"), 250);
     assert_eq!(count("/aircraft/0002/state"), 250);
     assert_eq!(count(topics::EVENTS), 2, "two ground contacts");
-    assert_eq!(count(topics::LOG), 2);
+    assert_eq!(count(topics::LOG), 3, "the opening line and the two contacts");
 
     for (topic, log_time, message, _) in &messages {
         match message.descriptor().full_name() {
@@ -167,6 +167,13 @@ fn every_message_decodes_with_its_schema_and_the_file_is_complete() {
             "skyfleet.AircraftState" => {
                 assert!(f64_field(message, "thrust_n") > 0.0 && f64_field(message, "lift_n") > 0.0);
                 assert!(f64_field(message, "temperature_k") > 200.0);
+                for angle in ["bank", "flight_path", "heading", "alpha", "tail", "aileron", "flap"] {
+                    let radians = f64_field(message, &format!("{angle}_rad"));
+                    assert_eq!(f64_field(message, &format!("{angle}_deg")), radians.to_degrees(), "{angle}");
+                }
+                for rate in ["roll_rate", "pitch_rate"] {
+                    assert_eq!(f64_field(message, &format!("{rate}_degps")), f64_field(message, &format!("{rate}_radps")).to_degrees());
+                }
             }
             "skyfleet.Event" => {
                 assert_eq!(field(message, "kind").as_str(), Some("ground_contact"));
@@ -408,4 +415,36 @@ fn recover_rewrites_a_file_with_an_empty_first_chunk_into_one_every_reader_accep
     let report = recover(&path, &recovered).expect("recovers");
     assert_eq!((report.messages, report.metadata, report.channels, report.stopped_by), (5, 1, 1, None));
     assert_every_reader_accepts(&std::fs::read(&recovered).unwrap());
+}
+
+/// The layout written beside a recording reads only topics the file holds messages on, and
+/// shows each kind of topic it holds: with a watch list, the fleet, events; and without.
+#[test]
+fn the_foxglove_layout_beside_a_recording_reads_only_topics_it_holds() {
+    for (name, count, descending, watch) in [("layout-fleet.mcap", 12, 2, 4), ("layout-one.mcap", 1, 0, 1), ("layout-unwatched.mcap", 3, 0, 0)] {
+        let path = scratch(name);
+        let summary = record_fleet(&path, count, descending, watch, 5.0);
+        assert_eq!(summary.layout, record::layout_path(&path));
+        let layout: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary.layout).expect("layout written")).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let mut with_messages = std::collections::BTreeSet::new();
+        for message in MessageStream::new(&bytes).unwrap() {
+            with_messages.insert(message.unwrap().channel.topic.clone());
+        }
+        let read = record::layout::topics_read(&layout);
+        for topic in &read {
+            assert!(with_messages.contains(topic), "{name}: the layout reads {topic}, which has no message in the file");
+        }
+        let panels: Vec<&String> = layout["configById"].as_object().unwrap().keys().collect();
+        let has = |kind: &str| panels.iter().any(|id| id.starts_with(kind));
+        assert_eq!(has("Map!"), watch > 0, "{name}: {panels:?}");
+        assert!(has("3D!") && has("RosOut!") && panels.iter().filter(|id| id.starts_with("Plot!")).count() == 5, "{name}: {panels:?}");
+        assert_eq!(has("RawMessages!"), descending > 0, "{name}: the events panel only when events came");
+        for id in 0..watch {
+            assert!(read.contains(&topics::watch(id, topics::STATE)) && read.contains(&topics::watch(id, topics::TRANSFORM)), "{name}: {read:?}");
+        }
+        assert!(read.contains(&topics::FLEET_STATE.to_string()) && read.contains(&topics::FLEET_POSES.to_string()), "{name}: {read:?}");
+        let alpha = layout["configById"]["Plot!alpha"]["paths"][0]["value"].as_str().unwrap();
+        assert!(alpha.ends_with(if watch > 0 { ".alpha_deg" } else { ".alpha_rad[0]" }), "{alpha}");
+    }
 }

@@ -306,6 +306,7 @@ impl Summary {
                 recording.bytes,
                 recording.bytes_per_aircraft_sample()
             );
+            println!("  layout for Foxglove: {}", recording.layout.display());
         }
     }
 

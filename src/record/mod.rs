@@ -15,7 +15,10 @@
 //! | `/aircraft/NNNN/transform` | `foxglove.FrameTransform` (`enu` → `aircraft_NNNN`) | watch rate |
 //! | `/aircraft/NNNN/state` | `skyfleet.AircraftState` (x, u, Table 1.2 outputs) | watch rate |
 //! | `/events` | `skyfleet.Event` | as they happen |
-//! | `/log` | `foxglove.Log` (the same events as text) | as they happen |
+//! | `/log` | `foxglove.Log` (a first line saying what was flown, then the events as text) | as they happen |
+//!
+//! Beside `NAME.mcap`, a finished recording leaves `NAME.foxglove-layout.json`
+//! ([`layout::foxglove_layout`]): Foxglove's panels for exactly the topics the file holds.
 //!
 //! Use: build the fleet and spawn its aircraft with `observe_every` from
 //! [`RecordingPlan::observe_every`], [`install`] the recorder, step, then
@@ -26,6 +29,7 @@ pub mod epoch;
 pub mod geo;
 pub mod inspect;
 pub mod interrupt;
+pub mod layout;
 pub mod recover;
 pub mod schema;
 pub mod snapshot;
@@ -160,6 +164,8 @@ pub struct RecordingSummary {
     pub path: PathBuf,
     pub bytes: u64,
     pub totals: WriterTotals,
+    /// The Foxglove layout written beside it.
+    pub layout: PathBuf,
 }
 
 impl RecordingSummary {
@@ -176,6 +182,20 @@ pub struct RecordingHandle {
     part_path: PathBuf,
     path: PathBuf,
     plan: RecordingPlan,
+    /// The recorded topics, but for whether events came (known at the end).
+    topics: layout::RecordedTopics,
+}
+
+/// `NAME.mcap` → `NAME.foxglove-layout.json` (any other name gets the suffix appended).
+pub fn layout_path(path: &Path) -> PathBuf {
+    sibling(path, ".foxglove-layout.json")
+}
+
+/// `NAME.mcap` → `NAME` + `suffix`, beside it.
+fn sibling(path: &Path, suffix: &str) -> PathBuf {
+    let text = path.as_os_str().to_string_lossy();
+    let stem = text.strip_suffix(".mcap").unwrap_or(&text);
+    PathBuf::from(format!("{stem}{suffix}"))
 }
 
 /// `NAME.mcap` → `NAME.mcap.part`.
@@ -213,7 +233,12 @@ pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingH
     let recorder = Recorder::new(plan, sender.clone(), free, watch_entities, fleet.len());
     fleet.world_mut().insert_resource(recorder);
     add_recorder_systems(fleet)?;
-    Ok(RecordingHandle { sender, thread: Some(thread), part_path: part, path: config.path.clone(), plan })
+    let topics = layout::RecordedTopics {
+        watched: if config.watch_rate_hz > 0.0 { config.watch_list.clone() } else { Vec::new() },
+        fleet: config.fleet_rate_hz > 0.0,
+        events: false,
+    };
+    Ok(RecordingHandle { sender, thread: Some(thread), part_path: part, path: config.path.clone(), plan, topics })
 }
 
 fn check_config(plan: &RecordingPlan, clock: &SimClock, config: &RecordingConfig, fleet_size: usize) -> Result<(), RecordError> {
@@ -297,14 +322,18 @@ impl RecordingHandle {
     }
 
     /// Writes what the simulation has handed over, finishes the file (summary and footer),
-    /// and renames `NAME.part` to `NAME`. Call between steps, after the last one.
+    /// renames `NAME.part` to `NAME`, then writes the viewers' layout beside it. Call between
+    /// steps, after the last one.
     pub fn finish(mut self) -> Result<RecordingSummary, RecordError> {
         let totals = self.join()?;
         std::fs::rename(&self.part_path, &self.path).map_err(|e| {
             RecordError::io(format!("cannot rename {} to {}", self.part_path.display(), self.path.display()), e)
         })?;
         let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
-        Ok(RecordingSummary { path: self.path.clone(), bytes, totals })
+        let topics = layout::RecordedTopics { events: totals.events > 0, ..self.topics.clone() };
+        let layout = layout_path(&self.path);
+        write_json(&layout, &layout::foxglove_layout(&topics))?;
+        Ok(RecordingSummary { path: self.path.clone(), bytes, totals, layout })
     }
 
     fn join(&mut self) -> Result<WriterTotals, RecordError> {
@@ -324,4 +353,12 @@ impl Drop for RecordingHandle {
             let _ = self.join();
         }
     }
+}
+
+/// Writes a small JSON file whole: to `path.part`, then renamed over `path`.
+fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), RecordError> {
+    let part = part_path(path);
+    let text = serde_json::to_string_pretty(value).map_err(|e| RecordError::Config(format!("{}: {e}", path.display())))?;
+    std::fs::write(&part, text + "\n").map_err(|e| RecordError::io(format!("cannot write {}", part.display()), e))?;
+    std::fs::rename(&part, path).map_err(|e| RecordError::io(format!("cannot rename {} to {}", part.display(), path.display()), e))
 }

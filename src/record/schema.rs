@@ -6,7 +6,8 @@
 //! descriptors are built from the field tables next to them, and `tests/mcap.rs` decodes every
 //! recorded message dynamically with the descriptor stored in the file, so the two cannot drift.
 //!
-//! Field names carry their SI unit; angles are radians. Message `.proto` equivalents are in
+//! Field names carry their SI unit; angles are radians (`AircraftState` repeats them in
+//! degrees, `_deg` and `_degps`, for the viewers' plots). Message `.proto` equivalents are in
 //! `docs/recording.md`.
 
 use prost::Message;
@@ -299,6 +300,25 @@ pub struct AircraftState {
     pub lift_coefficient: f64,
     #[prost(double, tag = 41)]
     pub alpha_dot_radps: f64,
+    // The angles again in degrees, for the viewers' plots (a person reads degrees there).
+    #[prost(double, tag = 42)]
+    pub bank_deg: f64,
+    #[prost(double, tag = 43)]
+    pub flight_path_deg: f64,
+    #[prost(double, tag = 44)]
+    pub heading_deg: f64,
+    #[prost(double, tag = 45)]
+    pub alpha_deg: f64,
+    #[prost(double, tag = 46)]
+    pub roll_rate_degps: f64,
+    #[prost(double, tag = 47)]
+    pub pitch_rate_degps: f64,
+    #[prost(double, tag = 48)]
+    pub tail_deg: f64,
+    #[prost(double, tag = 49)]
+    pub aileron_deg: f64,
+    #[prost(double, tag = 50)]
+    pub flap_deg: f64,
 }
 
 impl SkyfleetMessage for AircraftState {
@@ -345,6 +365,15 @@ impl SkyfleetMessage for AircraftState {
         scalar("rolling_moment_nm", 39, Type::Double),
         scalar("lift_coefficient", 40, Type::Double),
         scalar("alpha_dot_radps", 41, Type::Double),
+        scalar("bank_deg", 42, Type::Double),
+        scalar("flight_path_deg", 43, Type::Double),
+        scalar("heading_deg", 44, Type::Double),
+        scalar("alpha_deg", 45, Type::Double),
+        scalar("roll_rate_degps", 46, Type::Double),
+        scalar("pitch_rate_degps", 47, Type::Double),
+        scalar("tail_deg", 48, Type::Double),
+        scalar("aileron_deg", 49, Type::Double),
+        scalar("flap_deg", 50, Type::Double),
     ];
 }
 

@@ -115,12 +115,13 @@ pub(crate) fn open(
     }
     let channels = add_channels(&mut mcap, &config.watch_list)?;
     let max_channel = channels.watch.iter().map(|w| w.state.max(w.fix).max(w.transform)).max().unwrap_or(channels.log);
-    let sink = Sink {
+    let mut sink = Sink {
         mcap,
         sequences: vec![0; max_channel as usize + 1],
         buffer: Vec::with_capacity(1 << 16),
         totals: WriterTotals::default(),
     };
+    sink.write(channels.log, config.start_epoch_ns, &opening_log(config))?;
     Ok(RecordWriter {
         sink,
         channels,
@@ -167,6 +168,27 @@ fn add_foxglove_channel<M: Encode>(mcap: &mut McapFile, topic: &str) -> Result<u
     let schema = M::get_schema().ok_or_else(|| RecordError::Config(format!("no schema for {topic}")))?;
     let schema_id = mcap.add_schema(&schema.name, &schema.encoding, &schema.data)?;
     Ok(mcap.add_channel(schema_id, topic, &M::get_message_encoding(), &BTreeMap::new())?)
+}
+
+/// The recording's first message, on `/log` at t = 0: what was flown, so the log is never
+/// empty and a viewer's log panel says what the file is.
+fn opening_log(config: &RecordingConfig) -> Log {
+    let scene = config.metadata.get("scene").map_or(String::new(), |scene| format!(" of {scene}"));
+    let message = format!(
+        "skyfleet {} recording{scene}: watch list of {} aircraft at {} Hz, fleet at {} Hz",
+        env!("CARGO_PKG_VERSION"),
+        config.watch_list.len(),
+        config.watch_rate_hz,
+        config.fleet_rate_hz
+    );
+    Log {
+        timestamp: Some(timestamp(config.start_epoch_ns)),
+        level: Level::Info as i32,
+        message,
+        name: topics::METADATA_NAME.to_string(),
+        file: String::new(),
+        line: 0,
+    }
 }
 
 /// Distinct colours for the watch list (Okabe–Ito palette, colour-blind safe), cycling.
