@@ -4,7 +4,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::CliError;
+use super::{CliError, outputs};
 use crate::montecarlo::Study;
 use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, snapshot::RecordingPlan};
 use crate::scene::{self, GroupSetup, Scene};
@@ -27,7 +27,7 @@ pub struct RunArgs {
     #[arg(long)]
     threads: Option<usize>,
     /// Simulated seconds (overrides `[simulation] duration_s`; a whole number of steps).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Write a JSON report (summary, events, every aircraft's final state) to this file.
     #[arg(long)]
@@ -38,6 +38,9 @@ pub struct RunArgs {
     /// No progress output.
     #[arg(long)]
     quiet: bool,
+    /// Replace an unrecovered `NAME.mcap.part` left by an interrupted run.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -71,6 +74,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let mut scene = scene::load(&args.scene).map_err(|e| CliError::input(e.to_string()))?;
     apply_overrides(&mut scene, args)?;
     let groups = scene.groups().map_err(|e| CliError::input(e.to_string()))?;
+    check_outputs(&scene, args)?;
     let recording = recording_config(&scene, args)?;
     let mut fleet = build_fleet(&scene, &groups, recording.as_ref())?;
     let recorder = match &recording {
@@ -105,15 +109,46 @@ fn apply_overrides(scene: &mut Scene, args: &RunArgs) -> Result<(), CliError> {
     }
     if let Some(duration) = args.duration {
         let steps = duration / simulation.dt_s;
-        if !(duration > 0.0 && duration.is_finite()) || (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
+        let whole = (steps - steps.round()).abs() <= 1e-6 * steps.max(1.0);
+        if !(duration > 0.0 && duration <= scene::MAX_DURATION_S && steps.round() >= 1.0 && whole) {
             return Err(CliError::input(format!(
-                "--duration {duration} s is not a positive whole number of steps of dt_s = {} s",
-                simulation.dt_s
+                "--duration {duration} s is not a whole number (≥ 1) of steps of dt_s = {} s within (0, {:e}] s",
+                simulation.dt_s,
+                scene::MAX_DURATION_S
             )));
         }
         simulation.duration_s = duration;
     }
     Ok(())
+}
+
+/// The scene and its aircraft files: what no output may replace.
+fn input_files(scene: &Scene) -> Vec<PathBuf> {
+    let folder = scene.path.parent().unwrap_or(Path::new("."));
+    let aircraft = scene.file.aircraft.values().filter_map(|source| source.file.as_ref()).map(|file| folder.join(file));
+    std::iter::once(scene.path.clone()).chain(aircraft).collect()
+}
+
+/// Refuses, before flying, outputs that would replace an input, each other, a folder or an
+/// unrecovered recording.
+fn check_outputs(scene: &Scene, args: &RunArgs) -> Result<(), CliError> {
+    let recording = match (&args.out, &scene.file.output.mcap, args.no_record) {
+        (_, _, true) => None,
+        (Some(path), _, _) => Some(path.clone()),
+        (None, Some(path), _) => Some(PathBuf::from(path)),
+        (None, None, _) => None,
+    };
+    let mut outputs = Vec::new();
+    if let Some(path) = &recording {
+        let flag = if args.out.is_some() { "--out" } else { "[output] mcap" };
+        outputs.push(outputs::Output { flag, path, recording: true });
+    }
+    for (flag, path) in [("--trace", &args.trace), ("--report", &args.report)] {
+        if let Some(path) = path {
+            outputs.push(outputs::Output { flag, path, recording: false });
+        }
+    }
+    outputs::check(&input_files(scene), &outputs, args.force)
 }
 
 /// The recording the scene and the options ask for, if any.

@@ -55,6 +55,7 @@ pub struct Inspection {
 /// Inspects the file at `path`.
 pub fn inspect_file(path: &Path) -> Result<Inspection, RecordError> {
     let bytes = std::fs::read(path).map_err(|e| RecordError::io(format!("cannot read {}", path.display()), e))?;
+    super::check_is_mcap(path, &bytes)?;
     inspect_bytes(&bytes)
 }
 

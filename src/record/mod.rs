@@ -191,6 +191,11 @@ pub fn layout_path(path: &Path) -> PathBuf {
     sibling(path, ".foxglove-layout.json")
 }
 
+/// The files a finished recording `NAME.mcap` leaves beside itself.
+pub fn sibling_files(path: &Path) -> Vec<PathBuf> {
+    vec![layout_path(path)]
+}
+
 /// `NAME.mcap` → `NAME` + `suffix`, beside it.
 fn sibling(path: &Path, suffix: &str) -> PathBuf {
     let text = path.as_os_str().to_string_lossy();
@@ -361,4 +366,14 @@ fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), RecordError>
     let text = serde_json::to_string_pretty(value).map_err(|e| RecordError::Config(format!("{}: {e}", path.display())))?;
     std::fs::write(&part, text + "\n").map_err(|e| RecordError::io(format!("cannot write {}", part.display()), e))?;
     std::fs::rename(&part, path).map_err(|e| RecordError::io(format!("cannot rename {} to {}", part.display(), path.display()), e))
+}
+
+/// Refuses bytes that do not start with MCAP's magic: what `inspect` and `recover` are given
+/// must be a recording, even a damaged one, not any file.
+pub(crate) fn check_is_mcap(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
+    if bytes.starts_with(mcap::MAGIC) {
+        Ok(())
+    } else {
+        Err(RecordError::Config(format!("{}: not an MCAP file (it does not start with the MCAP magic bytes)", path.display())))
+    }
 }

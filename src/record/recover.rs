@@ -46,6 +46,7 @@ pub fn recover(input: &Path, output: &Path) -> Result<RecoveryReport, RecordErro
         return Err(RecordError::Config("recover: the output must differ from the input".into()));
     }
     let bytes = std::fs::read(input).map_err(|e| RecordError::io(format!("cannot read {}", input.display()), e))?;
+    super::check_is_mcap(input, &bytes)?;
     let part = super::part_path(output);
     let file = std::fs::File::create(&part).map_err(|e| RecordError::io(format!("cannot create {}", part.display()), e))?;
     let options =

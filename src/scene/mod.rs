@@ -10,3 +10,4 @@ pub mod validate;
 pub use build::GroupSetup;
 pub use error::{KeyPath, SceneError};
 pub use load::{Scene, load};
+pub use validate::MAX_DURATION_S;

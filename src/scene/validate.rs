@@ -46,10 +46,13 @@ pub fn scene(file: &SceneFile) -> Result<u64, Invalid> {
     Ok(epoch)
 }
 
+/// Longest simulated time of a scene, s (`simulation.duration_s` and `--duration`).
+pub const MAX_DURATION_S: f64 = 1e7;
+
 fn simulation(simulation: &Simulation) -> Result<u64, Invalid> {
     let at = KeyPath::root().key("simulation");
     check(&at.key("dt_s"), simulation.dt_s, Range::above(0.0, 1.0, "s"))?;
-    check(&at.key("duration_s"), simulation.duration_s, Range::above(0.0, 1e7, "s"))?;
+    check(&at.key("duration_s"), simulation.duration_s, Range::above(0.0, MAX_DURATION_S, "s"))?;
     let steps = simulation.duration_s / simulation.dt_s;
     if (steps - steps.round()).abs() > 1e-6 * steps.max(1.0) {
         return Err(invalid(
