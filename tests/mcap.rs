@@ -19,7 +19,7 @@ use skyfleet::record::{self, RecordingConfig, RecordingPlan, RecordingSummary, e
 use skyfleet::systems::{Fleet, FleetConfig};
 
 mod common;
-use common::assert_every_reader_accepts;
+use common::{assert_every_reader_accepts, assert_typescript_reader_accepts};
 use skyfleet::trim::closed_form_level_trim;
 
 fn scratch(name: &str) -> PathBuf {
@@ -131,6 +131,7 @@ fn every_message_decodes_with_its_schema_and_the_file_is_complete() {
     assert!(!record::part_path(&path).exists(), "the .part file is renamed when finished");
     let bytes = std::fs::read(&path).unwrap();
     assert_every_reader_accepts(&bytes);
+    assert_typescript_reader_accepts(&[&path]);
     let index = Summary::read(&bytes).expect("summary reads").expect("a finished file has a summary");
     let stats = index.stats.as_ref().expect("statistics");
     assert_eq!(stats.message_count, summary.totals.messages);
@@ -298,6 +299,7 @@ fn a_killed_run_is_recovered_up_to_its_last_flush() {
 
     let recovered = std::fs::read(&recovered_path).unwrap();
     assert_every_reader_accepts(&recovered);
+    assert_typescript_reader_accepts(&[&recovered_path]);
     let index = Summary::read(&recovered).unwrap().expect("the recovered file is complete");
     assert_eq!(index.stats.unwrap().message_count as usize, flushed.len());
     let (messages, error) = decode_all(&recovered);
@@ -335,6 +337,7 @@ fn sigint_ends_the_run_at_a_step_and_finishes_the_file() {
 
     let bytes = std::fs::read(&out).unwrap();
     assert_every_reader_accepts(&bytes);
+    assert_typescript_reader_accepts(&[&out]);
     let index = Summary::read(&bytes).unwrap().expect("complete file");
     let (messages, error) = decode_all(&bytes);
     assert_eq!(error, None);
@@ -410,11 +413,14 @@ fn recover_rewrites_a_file_with_an_empty_first_chunk_into_one_every_reader_accep
     drop(writer);
     let old = Summary::read(&std::fs::read(&path).unwrap()).unwrap().unwrap();
     assert!(old.chunk_indexes[0].message_index_offsets.is_empty(), "the old order leaves an empty first chunk");
+    let (accepted, printed) = common::typescript_reader_accepts(&[&path]);
+    assert!(!accepted && printed.contains("no message index"), "@mcap/core must refuse the old order: {printed}");
 
     let recovered = scratch("empty-first-chunk-recovered.mcap");
     let report = recover(&path, &recovered).expect("recovers");
     assert_eq!((report.messages, report.metadata, report.channels, report.stopped_by), (5, 1, 1, None));
     assert_every_reader_accepts(&std::fs::read(&recovered).unwrap());
+    assert_typescript_reader_accepts(&[&recovered]);
 }
 
 /// The layout written beside a recording reads only topics the file holds messages on, and
@@ -437,7 +443,7 @@ fn the_foxglove_layout_beside_a_recording_reads_only_topics_it_holds() {
         }
         let panels: Vec<&String> = layout["configById"].as_object().unwrap().keys().collect();
         let has = |kind: &str| panels.iter().any(|id| id.starts_with(kind));
-        assert_eq!(has("Map!"), watch > 0, "{name}: {panels:?}");
+        assert_eq!(has("map!"), watch > 0, "{name}: {panels:?}");
         assert!(has("3D!") && has("RosOut!") && panels.iter().filter(|id| id.starts_with("Plot!")).count() == 5, "{name}: {panels:?}");
         assert_eq!(has("RawMessages!"), descending > 0, "{name}: the events panel only when events came");
         for id in 0..watch {

@@ -14,7 +14,7 @@ use skyfleet::model::airspeed::{self, SpeedSpec};
 use skyfleet::model::environment;
 
 mod common;
-use common::assert_every_reader_accepts;
+use common::{assert_every_reader_accepts, assert_typescript_reader_accepts};
 
 const SAMPLES: usize = 24;
 
@@ -102,6 +102,7 @@ fn check_files(folder: &Path, outcomes: &HashMap<String, Vec<f64>>) {
     }
     let recording = std::fs::read(folder.join("watch.mcap")).expect("watch.mcap written");
     assert_every_reader_accepts(&recording);
+    assert_typescript_reader_accepts(&[&folder.join("watch.mcap")]);
     let index = Summary::read(&recording).expect("summary reads").expect("a finished file has a summary");
     assert!(!index.channels.is_empty());
     let messages = MessageStream::new(&recording).expect("starts with magic").map(|m| m.expect("message reads")).count();
@@ -242,6 +243,7 @@ fn an_interrupted_study_finishes_its_recording_and_writes_no_outcomes() {
     assert!(info.duration_s() >= 1.0 && info.duration_s() < 299.0, "{} s recorded", info.duration_s());
     assert!(Summary::read(&recording).unwrap().is_some(), "a complete file with its summary");
     assert_every_reader_accepts(&recording);
+    assert_typescript_reader_accepts(&[&out.join("watch.mcap")]);
     assert!(MessageStream::new(&recording).unwrap().all(|m| m.is_ok()));
     assert!(!out.join("outcomes.csv").exists() && !out.join("summary.json").exists(), "no outcomes of an unfinished study");
 }

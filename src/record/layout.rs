@@ -1,7 +1,7 @@
 //! The Foxglove layout written beside each recording (`NAME.foxglove-layout.json`), built from
 //! what that recording holds: a map of the watch list, a 3D panel of the fleet and the watched
 //! body frames, plots of altitude, airspeed, α (degrees) and thrust of the watched aircraft, the
-//! fleet's altitude by aircraft from `/fleet/state`, the event log, and the `/events` table
+//! altitude of aircraft spread across the fleet from `/fleet/state`, the event log, and the `/events` table
 //! when the run had events. No panel points at a topic the file lacks.
 //!
 //! The JSON is Foxglove's layout file (Layout → Import from file): `configById` holds each
@@ -22,6 +22,8 @@ pub struct RecordedTopics {
     pub watched: Vec<u32>,
     /// Whether `/fleet/state` and `/fleet/poses` carry messages.
     pub fleet: bool,
+    /// Aircraft in each `/fleet/state` snapshot.
+    pub fleet_size: usize,
     /// Whether `/events` carries messages (`/log` always does: the recording's first line).
     pub events: bool,
 }
@@ -54,8 +56,8 @@ pub fn foxglove_layout(recorded: &RecordedTopics) -> Value {
     let mut panels = serde_json::Map::new();
     let mut left = Vec::new();
     if let Some(&first) = recorded.watched.first() {
-        panels.insert("Map!watch".into(), map_panel(first));
-        left.push("Map!watch".to_string());
+        panels.insert("map!watch".into(), map_panel(first));
+        left.push("map!watch".to_string());
     }
     if recorded.fleet || !recorded.watched.is_empty() {
         panels.insert("3D!fleet".into(), scene_panel(recorded));
@@ -70,8 +72,8 @@ pub fn foxglove_layout(recorded: &RecordedTopics) -> Value {
         }
     }
     let mut bottom = Vec::new();
-    if recorded.fleet {
-        panels.insert("Plot!fleet_altitude".into(), fleet_index_plot());
+    if recorded.fleet && recorded.fleet_size > 0 {
+        panels.insert("Plot!fleet_altitude".into(), fleet_plot(recorded.fleet_size));
         bottom.push("Plot!fleet_altitude".to_string());
     }
     panels.insert("RosOut!log".into(), json!({ "foxglovePanelTitle": "Log (/log)", "topicToRender": topics::LOG, "searchTerms": [], "minLogLevel": 1 }));
@@ -119,6 +121,7 @@ fn scene_panel(recorded: &RecordedTopics) -> Value {
         "followMode": "follow-none",
         "followTf": topics::LOCAL_FRAME,
         "scene": { "transforms": { "showLabel": false, "axisScale": 200 } },
+        "layers": { "grid": { "visible": true, "layerId": "foxglove.Grid", "frameId": topics::LOCAL_FRAME, "size": 50000, "divisions": 50, "lineWidth": 1, "color": "#248eff", "position": [0, 0, 0], "rotation": [0, 0, 0], "order": 1 } },
         "transforms": {},
         "topics": shown,
     })
@@ -152,20 +155,31 @@ fn time_plot(quantity: &Quantity, recorded: &RecordedTopics) -> Value {
     })
 }
 
-/// The whole fleet's altitude at the current time, against the aircraft's index.
-fn fleet_index_plot() -> Value {
-    let path = format!("{}.altitude_m", topics::FLEET_STATE);
+/// Most fleet members in the fleet plot.
+const FLEET_PLOTTED: usize = 5;
+
+/// The altitude of up to [`FLEET_PLOTTED`] aircraft spread evenly over the fleet (first to
+/// last), from the fleet-wide snapshots.
+fn fleet_plot(fleet_size: usize) -> Value {
+    let count = fleet_size.min(FLEET_PLOTTED);
+    let mut indexes: Vec<usize> = (0..count).map(|k| if count == 1 { 0 } else { k * (fleet_size - 1) / (count - 1) }).collect();
+    indexes.dedup();
+    let paths: Vec<Value> = indexes
+        .iter()
+        .map(|&i| plot_path(&format!("{}.altitude_m[{i}]", topics::FLEET_STATE), &format!("fleet[{i}]")))
+        .collect();
+    let title = "Altitude h (m) across the fleet (/fleet/state)";
     json!({
-        "foxglovePanelTitle": "Fleet altitude h (m) by aircraft",
-        "title": "Fleet altitude h (m) by aircraft",
-        "paths": [plot_path(&path, "altitude h (m)")],
-        "xAxisVal": "index",
+        "foxglovePanelTitle": title,
+        "title": title,
+        "paths": paths,
+        "xAxisVal": "timestamp",
         "showXAxisLabels": true,
         "showYAxisLabels": true,
         "showLegend": true,
         "legendDisplay": "floating",
-        "showPlotValuesInLegend": false,
-        "isSynced": false,
+        "showPlotValuesInLegend": true,
+        "isSynced": true,
         "sidebarDimension": 240,
     })
 }

@@ -241,6 +241,7 @@ pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingH
     let topics = layout::RecordedTopics {
         watched: if config.watch_rate_hz > 0.0 { config.watch_list.clone() } else { Vec::new() },
         fleet: config.fleet_rate_hz > 0.0,
+        fleet_size: fleet.len(),
         events: false,
     };
     Ok(RecordingHandle { sender, thread: Some(thread), part_path: part, path: config.path.clone(), plan, topics })

@@ -32,3 +32,48 @@ pub fn assert_every_reader_accepts(bytes: &[u8]) {
     assert_eq!(stats.channel_message_counts, per_channel);
 }
 
+
+/// Installs the npm packages of the viewer checks once per test process
+/// (`tests/viewers/foxglove/setup.sh`: `npm ci` into `target/viewers/foxglove-deps`, a no-op
+/// when done). Fails the test, saying what to install, where Node.js is missing.
+pub fn viewer_npm_packages() {
+    static ONCE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    let result = ONCE.get_or_init(|| {
+        let output = std::process::Command::new("bash")
+            .arg("tests/viewers/foxglove/setup.sh")
+            .output()
+            .map_err(|e| format!("cannot run tests/viewers/foxglove/setup.sh: {e}"))?;
+        if output.status.success() {
+            Ok(())
+        } else {
+            Err(format!(
+                "tests/viewers/foxglove/setup.sh failed (Node.js and npm are needed: `bash .ci/run` installs them): {}",
+                String::from_utf8_lossy(&output.stderr)
+            ))
+        }
+    });
+    if let Err(message) = result {
+        panic!("{message}");
+    }
+}
+
+/// Reads each file with `@mcap/core`'s `McapIndexedReader`, the TypeScript reference reader
+/// Foxglove uses (`tests/viewers/foxglove/mcap-check.mjs`): chunk indexes, message times,
+/// statistics against the messages read. True when every file passes, with what it printed.
+pub fn typescript_reader_accepts(files: &[&std::path::Path]) -> (bool, String) {
+    viewer_npm_packages();
+    let output = std::process::Command::new("node")
+        .arg("tests/viewers/foxglove/mcap-check.mjs")
+        .args(files)
+        .output()
+        .expect("node runs (Node.js is needed: `bash .ci/run` installs it)");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let passed = stdout.lines().filter(|line| line.contains("\"ok\":true")).count();
+    (output.status.success() && passed == files.len(), stdout + &String::from_utf8_lossy(&output.stderr))
+}
+
+/// [`typescript_reader_accepts`], failing the test with the reader's verdict otherwise.
+pub fn assert_typescript_reader_accepts(files: &[&std::path::Path]) {
+    let (accepted, printed) = typescript_reader_accepts(files);
+    assert!(accepted, "@mcap/core refuses a recording:\n{printed}");
+}
