@@ -116,13 +116,7 @@ pub fn steps_per_sample(topic: &str, rate_hz: f64, dt_s: f64) -> Result<u64, Rec
     if rate_hz == 0.0 {
         return Ok(0);
     }
-    let steps = 1.0 / (rate_hz * dt_s);
-    let whole = steps.round();
-    let is_whole = rate_hz.is_finite() && rate_hz > 0.0 && whole >= 1.0 && (steps - whole).abs() <= WHOLE_STEPS_TOLERANCE * whole;
-    if !is_whole {
-        return Err(RecordError::Rate { topic: topic.to_string(), rate_hz, dt_s });
-    }
-    Ok(whole as u64)
+    crate::scene::validate::steps_per_sample(rate_hz, dt_s).ok_or_else(|| RecordError::Rate { topic: topic.to_string(), rate_hz, dt_s })
 }
 
 #[cfg(test)]

@@ -206,6 +206,13 @@ fn output(output: &Output, at: &KeyPath, total: usize, simulation: &Simulation) 
     let fastest = 1.0 / simulation.dt_s;
     check(&at.key("fleet_rate_hz"), output.fleet_rate_hz, Range::above(0.0, fastest, "Hz (at most 1/dt_s)"))?;
     check(&at.key("watch_rate_hz"), output.watch_rate_hz, Range::above(0.0, fastest, "Hz (at most 1/dt_s)"))?;
+    for (key, rate_hz) in [("fleet_rate_hz", output.fleet_rate_hz), ("watch_rate_hz", output.watch_rate_hz)] {
+        if rate_hz > 0.0 && steps_per_sample(rate_hz, simulation.dt_s).is_none() {
+            let steps = 1.0 / (rate_hz * simulation.dt_s);
+            let message = format!("{rate_hz} Hz is not a whole number of dt_s = {} s steps (1/rate/dt_s = {steps:.4})", simulation.dt_s);
+            return Err(invalid(&at.key(key), message));
+        }
+    }
     check(&at.key("origin_latitude_deg"), output.origin_latitude_deg, Range::closed(-85.0, 85.0, "deg"))?;
     check(&at.key("origin_longitude_deg"), output.origin_longitude_deg, Range::closed(-180.0, 180.0, "deg"))?;
     if let Some(watch) = &output.watch {
@@ -213,9 +220,24 @@ fn output(output: &Output, at: &KeyPath, total: usize, simulation: &Simulation) 
             if id as usize >= total {
                 return Err(invalid(&at.key("watch").index(index), format!("aircraft {id} does not exist (ids 0..{total})")));
             }
+            if watch[..index].contains(&id) {
+                return Err(invalid(&at.key("watch").index(index), format!("aircraft {id} is already in the watch list")));
+            }
         }
     }
     Ok(())
+}
+
+/// Tolerance on "a whole number of steps" for sample rates, relative.
+const WHOLE_STEPS_TOLERANCE: f64 = 1e-6;
+
+/// Steps between two samples at `rate_hz` (> 0) with steps of `dt_s`, when 1/rate/dt is a
+/// whole number ≥ 1; `None` otherwise. The recorder and scene validation share this rule.
+pub fn steps_per_sample(rate_hz: f64, dt_s: f64) -> Option<u64> {
+    let steps = 1.0 / (rate_hz * dt_s);
+    let whole = steps.round();
+    let is_whole = rate_hz.is_finite() && rate_hz > 0.0 && whole >= 1.0 && (steps - whole).abs() <= WHOLE_STEPS_TOLERANCE * whole;
+    is_whole.then_some(whole as u64)
 }
 
 /// Every group's `aircraft` names a loaded type (or the scene has exactly one).
