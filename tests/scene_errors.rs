@@ -14,7 +14,8 @@ fn check(path: &str) -> (Option<i32>, String) {
 
 #[test]
 fn every_malformed_scene_gives_its_exact_error_and_exit_code_2() {
-    let mut files: Vec<_> = std::fs::read_dir("tests/malformed_scenes").unwrap().flatten().map(|e| e.path()).collect();
+    // Scenes only: tests/malformed_scenes/aircraft/ holds the malformed aircraft files they use.
+    let mut files: Vec<_> = std::fs::read_dir("tests/malformed_scenes").unwrap().flatten().map(|e| e.path()).filter(|p| p.is_file()).collect();
     files.sort();
     assert!(files.len() >= 25, "the corpus has {} scenes", files.len());
     for file in files {

@@ -238,5 +238,5 @@ fn run_overrides_are_validated() {
         .expect("runs");
     assert_eq!(output.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(stderr.trim(), "error: --duration 0.015 s is not a positive whole number of steps of dt_s = 0.01 s");
+    assert_eq!(stderr.trim(), "error: --duration 0.015 s is not a whole number (≥ 1) of steps of dt_s = 0.01 s within (0, 1e7] s");
 }

@@ -159,6 +159,16 @@ pub enum AircraftError {
     Inconsistent { field: String, reason: String },
 }
 
+impl AircraftError {
+    /// The dotted field at fault (`wing.area_m2`), when the error is about one field.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            AircraftError::OutOfRange { field, .. } | AircraftError::Inconsistent { field, .. } => Some(field),
+            _ => None,
+        }
+    }
+}
+
 /// An allowed interval for one field, with its bounds open or closed.
 #[derive(Clone, Copy, Debug)]
 pub struct Range {

@@ -33,7 +33,7 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
 /// folder).
 pub fn from_text(text: &str, path: &Path) -> Result<Scene, SceneError> {
     let origin = path.display().to_string();
-    let file = parse(text, &origin)?;
+    let file: SceneFile = parse(text, &origin)?;
     let context = Context { text, origin: &origin };
     let start_epoch_ns = validate::scene(&file).map_err(|(at, message)| context.error(&at, message))?;
     let folder = path.parent().unwrap_or(Path::new("."));
@@ -57,7 +57,7 @@ impl Context<'_> {
 }
 
 /// TOML syntax and the serde format (unknown keys, types, missing keys).
-fn parse(text: &str, origin: &str) -> Result<SceneFile, SceneError> {
+fn parse<T: serde::de::DeserializeOwned>(text: &str, origin: &str) -> Result<T, SceneError> {
     let position = |span: Option<std::ops::Range<usize>>| span.map(|s| line_column(text, s.start));
     let deserializer = toml::de::Deserializer::parse(text).map_err(|error| SceneError {
         file: origin.to_string(),
@@ -98,33 +98,53 @@ fn load_aircraft(file: &SceneFile, folder: &Path, context: &Context) -> Result<B
     let mut types = BTreeMap::new();
     for (name, source) in &file.aircraft {
         let at = KeyPath::root().key("aircraft").key(name);
-        let mut table = match (&source.file, &source.inline) {
-            (Some(relative), None) => read_aircraft_table(&folder.join(relative), &at.key("file"), context)?,
-            (None, Some(inline)) => inline.clone(),
+        let (mut table, file) = match (&source.file, &source.inline) {
+            (Some(relative), None) => {
+                let path = folder.join(relative);
+                let text = std::fs::read_to_string(&path).map_err(|error| {
+                    context.error(&at.key("file"), format!("{at}.file: cannot read aircraft file {}: {error}", path.display()))
+                })?;
+                (aircraft_file_table(&text, &path)?, Some((path, text)))
+            }
+            (None, Some(inline)) => (inline.clone(), None),
             _ => return Err(context.error(&at, format!("{at}: give exactly one of `file` or `inline`"))),
         };
         for (dotted, value) in &source.overrides {
             set_dotted(&mut table, dotted, value.clone())
                 .map_err(|reason| context.error(&at.key("overrides").key(dotted), format!("{at}.overrides.\"{dotted}\": {reason}")))?;
         }
-        let definition = definition_from_table(table, &at, context)?;
+        let definition = definition_from_table(table).map_err(|error| match (&file, &error.field) {
+            // A value the scene does not override is the aircraft file's: point there.
+            (Some((path, text)), Some(field)) if !source.overrides.contains_key(field) => {
+                let origin = path.display().to_string();
+                Context { text, origin: &origin }.error(&KeyPath::parse(field), error.message)
+            }
+            _ => context.error(&at, format!("{at}: {}", error.message)),
+        })?;
         types.insert(name.clone(), definition);
     }
     Ok(types)
 }
 
-fn read_aircraft_table(path: &Path, at: &KeyPath, context: &Context) -> Result<toml::Table, SceneError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|error| context.error(at, format!("{at}: cannot read aircraft file {}: {error}", path.display())))?;
-    text.parse::<toml::Table>()
-        .map_err(|error| context.error(at, format!("{at}: aircraft file {}: {}", path.display(), first_line(error.message()))))
+/// An aircraft file's table, after checking it against the aircraft format on its own, so
+/// syntax errors, unknown keys and wrong types are located in that file.
+fn aircraft_file_table(text: &str, path: &Path) -> Result<toml::Table, SceneError> {
+    let origin = path.display().to_string();
+    parse::<AircraftDefinition>(text, &origin)?;
+    parse::<toml::Table>(text, &origin)
 }
 
-fn definition_from_table(table: toml::Table, at: &KeyPath, context: &Context) -> Result<AircraftDefinition, SceneError> {
+/// Why an aircraft definition is invalid, with the field at fault when known.
+struct DefinitionError {
+    field: Option<String>,
+    message: String,
+}
+
+fn definition_from_table(table: toml::Table) -> Result<AircraftDefinition, DefinitionError> {
     let definition: AircraftDefinition = toml::Value::Table(table)
         .try_into()
-        .map_err(|error: toml::de::Error| context.error(at, format!("{at}: {}", first_line(error.message()))))?;
-    definition.validate().map_err(|error| context.error(at, format!("{at}: {error}")))?;
+        .map_err(|error: toml::de::Error| DefinitionError { field: None, message: first_line(error.message()).to_string() })?;
+    definition.validate().map_err(|error| DefinitionError { field: error.field().map(str::to_string), message: error.to_string() })?;
     Ok(definition)
 }
 
