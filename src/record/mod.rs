@@ -22,6 +22,7 @@
 //! [`RecordingHandle::finish`]. The file is written as `NAME.mcap.part` and renamed when
 //! complete; after a crash, [`recover::recover`] rebuilds a valid file from what was flushed.
 
+pub mod blueprint;
 pub mod epoch;
 pub mod geo;
 pub mod inspect;
