@@ -16,8 +16,15 @@ fn contains(haystack: &[u8], needle: &str) -> bool {
     haystack.windows(needle.len()).any(|w| w == needle.as_bytes())
 }
 
+/// The chunks, their payloads decompressed.
 fn arrow_messages(messages: &[RawMessage]) -> Vec<rrd::ArrowMsg> {
-    messages.iter().filter(|m| m.kind == rrd::KIND_ARROW_MSG).map(|m| rrd::decode(&m.body).expect("ArrowMsg")).collect()
+    let decode = |m: &RawMessage| {
+        let mut arrow: rrd::ArrowMsg = rrd::decode(&m.body).expect("ArrowMsg");
+        assert_eq!(arrow.compression, rrd::COMPRESSION_LZ4);
+        arrow.payload = rrd::lz4_decompress(&arrow.payload, arrow.uncompressed_size as usize).expect("an LZ4 block");
+        arrow
+    };
+    messages.iter().filter(|m| m.kind == rrd::KIND_ARROW_MSG).map(decode).collect()
 }
 
 #[test]
@@ -42,7 +49,6 @@ fn the_stream_is_one_blueprint_store_of_the_recordings_application() {
 
     for arrow in arrow_messages(&messages) {
         assert_eq!(arrow.store_id.as_ref(), Some(&store), "every chunk is in the blueprint store");
-        assert_eq!(arrow.compression, rrd::COMPRESSION_NONE);
         assert_eq!(arrow.encoding, rrd::ENCODING_ARROW_IPC);
         assert_eq!(arrow.uncompressed_size, arrow.payload.len() as u64);
         let payload = &arrow.payload;
@@ -118,8 +124,8 @@ fn the_footer_indexes_every_chunk() {
     assert!(contains(schema, "rerun.controls.RowId") && contains(schema, "/viewport:ViewportBlueprint:root_container"));
     assert_eq!(manifest.sorbet_schema_sha256.as_ref().map(Vec::len), Some(32));
     let data = manifest.data.as_ref().unwrap();
-    let payload = data.payload.as_ref().unwrap();
-    assert_eq!(data.uncompressed_size, payload.len() as u64);
+    assert_eq!(data.compression, rrd::COMPRESSION_LZ4);
+    let payload = &rrd::lz4_decompress(data.payload.as_ref().unwrap(), data.uncompressed_size as usize).unwrap();
     for column in ["chunk_entity_path", "chunk_id", "chunk_byte_offset", "chunk_byte_size", "blueprint:start", "ViewBlueprint:class_identifier:has_static_data"] {
         assert!(contains(payload, column), "manifest column {column}");
     }
@@ -128,6 +134,7 @@ fn the_footer_indexes_every_chunk() {
         let arrow: rrd::ArrowMsg = rrd::decode(&message.body).unwrap();
         assert!(payload.windows(8).any(|w| w == message.offset.to_le_bytes()), "offset {}", message.offset);
         assert!(payload.windows(8).any(|w| w == (message.body.len() as u64).to_le_bytes()));
+        assert!(payload.windows(8).any(|w| w == arrow.uncompressed_size.to_le_bytes()));
         assert!(payload.windows(16).any(|w| w == arrow.chunk_id.unwrap().bytes()));
     }
 }
@@ -157,6 +164,14 @@ fn application_ids_are_the_viewers() {
     assert_eq!(blueprint::normalize_application_id("quickstart.mcap"), "quickstart-mcap16e7");
     let odd = blueprint::application_id_for(Path::new("vol+flight.mcap"));
     assert!(odd.starts_with("vol-flight") && odd.len() == "vol-flight".len() + 4, "{odd}");
+}
+
+#[test]
+fn lz4_round_trips() {
+    let text: Vec<u8> = (0..3000u32).flat_map(|i| format!("/view/{:08x}/ViewContents ", i % 11).into_bytes()).collect();
+    for input in [&b""[..], b"0123456789abc", &text] {
+        assert_eq!(rrd::lz4_decompress(&rrd::lz4_compress(input), input.len()).unwrap(), input);
+    }
 }
 
 #[test]

@@ -19,7 +19,7 @@
 //! The file is a Rerun RRD stream (see [`rrd`]) holding one blueprint store: one Arrow chunk per
 //! blueprint entity (view, its contents and properties, visualizer instructions, containers,
 //! viewport, panels), a `BlueprintActivationCommand`, and the RRD footer with its manifest. It
-//! is encoded here (hand-written Arrow IPC in [`arrow`], protobuf framing with prost), so the
+//! is encoded here (hand-written Arrow IPC in [`arrow`], LZ4, protobuf framing with prost), so the
 //! build pulls in neither the `rerun` nor the `arrow` crates. The chunk schemas follow what the
 //! Rerun 0.41 Python SDK writes; `tests/viewers/rerun/reference_blueprint.py` makes the same
 //! layout with the SDK, and `tests/viewers/rerun/check.py` checks a file with the real viewer.
@@ -178,10 +178,10 @@ pub fn encode_blueprint(application_id: &str, watch_ids: &[u32], options: &Bluep
         let message = rrd::ArrowMsg {
             store_id: Some(store_id.clone()),
             chunk_id: Some(chunk_id),
-            compression: rrd::COMPRESSION_NONE,
+            compression: rrd::COMPRESSION_LZ4,
             uncompressed_size: payload.len() as u64,
             encoding: rrd::ENCODING_ARROW_IPC,
-            payload,
+            payload: rrd::lz4_compress(&payload),
             is_static: Some(false),
         };
         let span = out.message(rrd::KIND_ARROW_MSG, &message);
@@ -619,8 +619,8 @@ impl Manifest {
             data: Some(rrd::DataframePart {
                 encoder_version: rrd::ENCODER_VERSION_V0,
                 uncompressed_size: data.len() as u64,
-                payload: Some(data),
-                compression: rrd::COMPRESSION_NONE,
+                payload: Some(rrd::lz4_compress(&data)),
+                compression: rrd::COMPRESSION_LZ4,
             }),
         }
     }

@@ -8,15 +8,16 @@
 //! StreamFooter  RrdFooter offset u64 | length u64 | xxh32 of the RrdFooter (seed 7850921)
 //!               | "RRF2" | "FOOT" | 1u32
 //! ```
-//! The `End` message's body is the `RrdFooter`: one `RrdManifest` per store, indexing its chunks
+//! Arrow payloads (chunks, the manifest's dataframe) are LZ4 blocks (`lz4_flex::block`, the
+//! uncompressed size beside them). The `End` message's body is the `RrdFooter`: one `RrdManifest` per store, indexing its chunks
 //! (`rerun rrd verify` requires it).
 
 pub const FOURCC: &[u8; 4] = b"RRF2";
 /// The Rerun version the stream claims (0.41.0): viewers migrate older data, so claim what the
 /// chunks were modelled on.
 pub const VERSION: [u8; 4] = [0, 41, 0, 0];
-/// Stream options: no stream-level compression, protobuf serializer.
-pub const OPTIONS: [u8; 4] = [0, 2, 0, 0];
+/// Stream options: LZ4 (each ArrowMsg payload says its own compression), protobuf serializer.
+pub const OPTIONS: [u8; 4] = [1, 2, 0, 0];
 pub const FOOTER_ID: &[u8; 4] = b"FOOT";
 pub const FOOTER_CRC_SEED: u32 = 7_850_921;
 pub const STREAM_FOOTER_BYTES: usize = 32;
@@ -28,6 +29,7 @@ pub const KIND_BLUEPRINT_ACTIVATION: u64 = 3;
 
 pub const STORE_KIND_BLUEPRINT: i32 = 2;
 pub const COMPRESSION_NONE: i32 = 1;
+pub const COMPRESSION_LZ4: i32 = 2;
 pub const ENCODING_ARROW_IPC: i32 = 1;
 pub const ENCODER_VERSION_V0: i32 = 1;
 pub const STORE_SOURCE_OTHER: i32 = 6;
@@ -267,6 +269,107 @@ pub fn read_stream(bytes: &[u8]) -> Result<Vec<RawMessage>, String> {
     Ok(messages)
 }
 
+// --- LZ4 block format -----------------------------------------------------------------------
+
+/// Compresses `input` as one LZ4 block (<https://github.com/lz4/lz4/blob/dev/doc/lz4_Block_format.md>):
+/// greedy matching on a hash of 4-byte sequences. The last 5 bytes are literals and no match
+/// starts in the last 12, as the format requires.
+pub fn lz4_compress(input: &[u8]) -> Vec<u8> {
+    const MIN_MATCH: usize = 4;
+    const MATCH_START_LIMIT: usize = 12;
+    const LAST_LITERALS: usize = 5;
+    let n = input.len();
+    let mut out = Vec::with_capacity(n / 2 + 16);
+    let mut table = vec![0u32; 1 << 14];
+    let (mut anchor, mut i) = (0, 0);
+    let word = |at: usize| u32::from_le_bytes(input[at..at + 4].try_into().expect("4 bytes"));
+    while n > MATCH_START_LIMIT && i < n - MATCH_START_LIMIT {
+        let hash = (word(i).wrapping_mul(2_654_435_761) >> 18) as usize;
+        let candidate = table[hash] as usize;
+        table[hash] = i as u32 + 1;
+        if candidate > 0 && i - (candidate - 1) <= u16::MAX as usize && word(candidate - 1) == word(i) {
+            let from = candidate - 1;
+            let mut len = MIN_MATCH;
+            while i + len < n - LAST_LITERALS && input[from + len] == input[i + len] {
+                len += 1;
+            }
+            lz4_sequence(&mut out, &input[anchor..i], Some(((i - from) as u16, len - MIN_MATCH)));
+            i += len;
+            anchor = i;
+        } else {
+            i += 1;
+        }
+    }
+    lz4_sequence(&mut out, &input[anchor..], None);
+    out
+}
+
+fn lz4_sequence(out: &mut Vec<u8>, literals: &[u8], matched: Option<(u16, usize)>) {
+    let extra = matched.map_or(0, |(_, extra)| extra);
+    out.push(((literals.len().min(15) as u8) << 4) | extra.min(15) as u8);
+    lz4_length(out, literals.len());
+    out.extend_from_slice(literals);
+    if let Some((offset, extra)) = matched {
+        out.extend_from_slice(&offset.to_le_bytes());
+        lz4_length(out, extra);
+    }
+}
+
+fn lz4_length(out: &mut Vec<u8>, len: usize) {
+    if len >= 15 {
+        let mut rest = len - 15;
+        while rest >= 255 {
+            out.push(255);
+            rest -= 255;
+        }
+        out.push(rest as u8);
+    }
+}
+
+/// Decompresses one LZ4 block of known size (for readers of these files).
+pub fn lz4_decompress(input: &[u8], size: usize) -> Result<Vec<u8>, String> {
+    let mut out = Vec::with_capacity(size);
+    let mut i = 0;
+    let byte = |at: usize| input.get(at).copied().ok_or_else(|| "truncated LZ4 block".to_string());
+    let length = |i: &mut usize, mut len: usize| -> Result<usize, String> {
+        if len == 15 {
+            loop {
+                let b = byte(*i)?;
+                *i += 1;
+                len += b as usize;
+                if b != 255 {
+                    break;
+                }
+            }
+        }
+        Ok(len)
+    };
+    while i < input.len() {
+        let token = byte(i)?;
+        i += 1;
+        let literals = length(&mut i, (token >> 4) as usize)?;
+        out.extend_from_slice(input.get(i..i + literals).ok_or("truncated LZ4 literals")?);
+        i += literals;
+        if i == input.len() {
+            break;
+        }
+        let offset = u16::from_le_bytes([byte(i)?, byte(i + 1)?]) as usize;
+        i += 2;
+        let len = length(&mut i, (token & 15) as usize)? + 4;
+        if offset == 0 || offset > out.len() {
+            return Err("bad LZ4 match offset".into());
+        }
+        let start = out.len() - offset;
+        for k in 0..len {
+            out.push(out[start + k]);
+        }
+    }
+    if out.len() != size {
+        return Err(format!("LZ4 block is {} bytes, expected {size}", out.len()));
+    }
+    Ok(out)
+}
+
 // --- hashes -----------------------------------------------------------------------------------
 
 /// XXH32 (the RRD stream footer's checksum).
@@ -426,6 +529,16 @@ mod tests {
             hex(sha256(&[b'a'; 1000])),
             "41edece42d63e8d9bf515a9ba6932e1c20cbc9f5a5d134645adb5db1b9737ea3"
         );
+    }
+
+    #[test]
+    fn lz4_round_trips() {
+        let text: Vec<u8> = (0..5000u32).flat_map(|i| format!("rerun:component {} ", i % 37).into_bytes()).collect();
+        for input in [&b""[..], b"abc", b"aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa", &text] {
+            let packed = lz4_compress(input);
+            assert_eq!(lz4_decompress(&packed, input.len()).unwrap(), input);
+        }
+        assert!(lz4_compress(&text).len() < text.len() / 4);
     }
 
     #[test]

@@ -14,7 +14,8 @@ Why stdin: Rerun 0.41 loads `.rrd`/`.rbl` files named on the command line throug
 "Viewer catalog" (on by default), where a blueprint becomes the default of a catalog dataset of
 that application id, while `.mcap` files are imported directly; so `rerun NAME.mcap NAME.rbl`
 shows the default layout. Blueprints streamed in (stdin, gRPC, HTTP) are applied to the
-recording with the same application id. `--mode args` checks the command-line form instead.
+recording with the same application id. `--mode args` checks the command-line form instead,
+`--mode convert` the catalog route (`rerun mcap convert --application-id`, then both files).
 
 Usage: check.py NAME.mcap NAME.rbl OUT.png [--default-png DEFAULT.png] [--plots 4]
 Needs rerun-sdk==0.41.* (with pyarrow) and, headless, a Vulkan driver (Mesa lavapipe:
@@ -207,18 +208,20 @@ def free_port():
 class Viewer:
     """A headless viewer on a free port with the recording and (on stdin or as an argument) the blueprint."""
 
-    def __init__(self, args, rbl, mode):
+    def __init__(self, args, rbl, mode, rrd=None):
         from rerun.experimental import ViewerClient
         self.port = free_port()
         env = dict(os.environ)
         env.setdefault("WGPU_BACKEND", "vulkan")
-        command = [args.rerun, "--headless", "--port", str(self.port), "--window-size", args.window_size, args.mcap]
+        command = [args.rerun, "--headless", "--port", str(self.port), "--window-size", args.window_size]
         stdin = subprocess.DEVNULL
-        if rbl and mode == "stdin":
-            command.append("-")
+        if mode == "convert":
+            pass  # files are opened below, through the viewer catalog
+        elif rbl and mode == "stdin":
+            command += [args.mcap, "-"]
             stdin = open(rbl, "rb")
-        elif rbl:
-            command.append(rbl)
+        else:
+            command += [args.mcap] + ([rbl] if rbl else [])
         self.log = tempfile.NamedTemporaryFile(prefix="rerun-viewer-", suffix=".log", delete=False)
         self.process = subprocess.Popen(command, stdin=stdin, stdout=self.log, stderr=subprocess.STDOUT, env=env)
         deadline = time.time() + 30
@@ -231,6 +234,11 @@ class Viewer:
                 if time.time() > deadline or self.process.poll() is not None:
                     raise RuntimeError(f"the viewer did not come up; see {self.log.name}")
                 time.sleep(0.5)
+        if mode == "convert":
+            # The blueprint first: it becomes the default blueprint of the catalog dataset named
+            # after its application id, which the recording then joins.
+            for path in ([rbl] if rbl else []) + [rrd]:
+                self.client.open(str(Path(path).resolve()))
 
     def wait_loaded(self, end_ns, timeout):
         """Waits until the recording is there and its message_log_time reaches the file's end."""
@@ -284,13 +292,22 @@ def image_stats(path):
     return image.size, stat.stddev[0], lit
 
 
+def convert(args, app):
+    rrd = Path(tempfile.mkdtemp(prefix="skyfleet-rerun-check-")) / (Path(args.mcap).stem + ".rrd")
+    done = subprocess.run([args.rerun, "mcap", "convert", args.mcap, "--application-id", app, "-o", str(rrd)],
+                          capture_output=True, text=True)
+    check(done.returncode == 0, f"rerun mcap convert --application-id {app} → {rrd}")
+    return rrd
+
+
 def check_viewer(args, expected_app):
     end_ns = mcap_end_ns(args.mcap)
-    viewer = Viewer(args, args.rbl, args.mode)
+    rrd = convert(args, expected_app or Path(args.mcap).stem) if args.mode == "convert" else None
+    viewer = Viewer(args, args.rbl, args.mode, rrd)
     try:
         state, recording = viewer.wait_loaded(end_ns, args.timeout)
         check(recording is not None, f"the viewer opened {Path(args.mcap).name} as {recording.store_id if recording else None}")
-        if recording and expected_app:
+        if recording and expected_app and args.mode != "convert":  # catalog recordings take the dataset's id
             check(f":{expected_app}:" in recording.store_id, f"the recording's application id is {expected_app!r}")
         loaded = [t.end for t in recording.timelines if t.name == "message_log_time"] if recording else []
         check(bool(loaded) and loaded[0] is not None and loaded[0] >= end_ns, "the whole recording loaded")
@@ -311,7 +328,7 @@ def check_viewer(args, expected_app):
         check(False, f"screenshot {args.out} written")
 
     if args.default_png:
-        viewer = Viewer(args, None, args.mode)
+        viewer = Viewer(args, None, args.mode, rrd)
         try:
             state, recording = viewer.wait_loaded(end_ns, args.timeout)
             print(f"     without the blueprint: {[(v.view_class, v.name) for v in state.views]}")
@@ -327,8 +344,10 @@ def main():
     parser.add_argument("rbl")
     parser.add_argument("out", help="screenshot (PNG)")
     parser.add_argument("--default-png", help="also a screenshot without the blueprint")
-    parser.add_argument("--mode", choices=["stdin", "args"], default="stdin",
-                        help="how the viewer gets the blueprint: on stdin (applied) or as a file argument")
+    parser.add_argument("--mode", choices=["stdin", "args", "convert"], default="stdin",
+                        help="stdin: `rerun NAME.mcap - < NAME.rbl` (applied); args: `rerun NAME.mcap NAME.rbl` "
+                             "(not applied by Rerun 0.41); convert: the .mcap converted to .rrd with the same "
+                             "application id, both opened through the viewer catalog (applied)")
     parser.add_argument("--application-id", help="expected application id (default: the viewer's for the .mcap)")
     parser.add_argument("--plots", type=int, default=4, help="expected number of time series views")
     parser.add_argument("--timeline", default="message_log_time")
