@@ -79,7 +79,7 @@ fn the_chunks_name_the_views_and_the_watch_list() {
     }
     // One line per watched aircraft in each of the four plots, mapped from the reflected field.
     assert_eq!(count("skyfleet.AircraftState:message"), 4 * watch.len());
-    for selector in [".altitude_m", ".airspeed_mps", ".alpha_rad", ".thrust_n"] {
+    for selector in [".altitude_m", ".airspeed_mps", ".alpha_deg", ".thrust_n"] {
         assert_eq!(count(selector), watch.len(), "{selector}");
     }
     for id in watch {

@@ -78,3 +78,38 @@ fn foxglove_studio_shows_every_panel_of_the_written_layout() {
         assert!(std::fs::metadata(&screenshot).map(|m| m.len() > 50_000).unwrap_or(false), "{name}: screenshot kept");
     }
 }
+
+#[test]
+fn rerun_shows_the_views_of_the_written_blueprint() {
+    // Its own folder: the Foxglove test records the same scene at the same time.
+    let dir = artifacts().join("rerun");
+    std::fs::create_dir_all(&dir).unwrap();
+    let recording = dir.join("quickstart.mcap");
+    let output = Command::new(env!("CARGO_BIN_EXE_skyfleet"))
+        .args(["run", "scenes/quickstart.toml", "--quiet", "--force", "--out"])
+        .arg(&recording)
+        .output()
+        .expect("skyfleet runs");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let blueprint = skyfleet::record::blueprint::blueprint_path_for(&recording);
+    assert!(String::from_utf8_lossy(&output.stdout).contains(&blueprint.display().to_string()), "the summary names the blueprint");
+    let screenshot = artifacts().join("rerun-quickstart.png");
+    let default_screenshot = artifacts().join("rerun-quickstart-without-blueprint.png");
+    // check.sh: the file's structure, `rerun rrd verify`, then the viewer (headless, Mesa
+    // lavapipe) opened with the blueprint must show its views, not the default map, in a
+    // screenshot that is not blank.
+    let output = Command::new("bash")
+        .arg("tests/viewers/rerun/check.sh")
+        .args([&recording, &blueprint, &screenshot])
+        .arg("--default-png")
+        .arg(&default_screenshot)
+        .output()
+        .expect("bash runs");
+    let printed = format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
+    assert!(output.status.success(), "Rerun does not show the blueprint (Mesa's Vulkan drivers and PyPI are needed: `bash .ci/run`):\n{printed}");
+    for expected in ["rerun rrd verify", "the viewer shows the blueprint's views", "is not blank"] {
+        assert!(printed.contains(expected), "check.sh did not report {expected:?}:\n{printed}");
+    }
+    assert!(!printed.contains("FAIL"), "{printed}");
+    assert!(std::fs::metadata(&screenshot).map(|m| m.len() > 50_000).unwrap_or(false), "screenshot kept");
+}

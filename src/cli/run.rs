@@ -88,10 +88,6 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         trace.write(path)?;
     }
     let recorded = finish_recording(recorder)?;
-    if let Some(config) = &recording {
-        let (rbl, app) = (record::blueprint::blueprint_path_for(&config.path), record::blueprint::application_id_for(&config.path));
-        record::blueprint::write_blueprint(&rbl, &app, &config.watch_list).map_err(|e| CliError { message: format!("blueprint: {e}"), exit_code: 1 })?;
-    }
     let summary = Summary::new(&scene, &mut fleet, &flown, recorded);
     summary.print();
     if let Some(path) = &args.report {
@@ -345,7 +341,7 @@ impl Summary {
                 recording.bytes,
                 recording.bytes_per_aircraft_sample()
             );
-            println!("  layout for Foxglove: {}", recording.layout.display());
+            println!("  layout for Foxglove: {}; blueprint for Rerun: {}", recording.layout.display(), recording.blueprint.display());
         }
     }
 

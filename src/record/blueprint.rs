@@ -81,13 +81,14 @@ pub struct BlueprintOptions {
 }
 
 impl Default for BlueprintOptions {
-    /// Altitude, airspeed, angle of attack and thrust; `message_log_time`; zoom 13; 16 aircraft.
+    /// Altitude, airspeed, angle of attack (degrees) and thrust; `message_log_time`; zoom 13;
+    /// 16 aircraft.
     fn default() -> Self {
         BlueprintOptions {
             plots: vec![
                 PlotField::new("altitude_m", "altitude h (m)"),
                 PlotField::new("airspeed_mps", "airspeed V (m/s)"),
-                PlotField::new("alpha_rad", "angle of attack α (rad)"),
+                PlotField::new("alpha_deg", "angle of attack α (deg)"),
                 PlotField::new("thrust_n", "thrust T (N)"),
             ],
             timeline: DEFAULT_TIMELINE.to_string(),
@@ -144,8 +145,7 @@ pub fn write_blueprint_with(
     watch_ids: &[u32],
     options: &BlueprintOptions,
 ) -> Result<(), RecordError> {
-    let bytes = encode_blueprint(application_id, watch_ids, options);
-    std::fs::write(path, bytes).map_err(|e| RecordError::io(format!("cannot write {}", path.display()), e))
+    super::write_whole(path, &encode_blueprint(application_id, watch_ids, options))
 }
 
 /// The `.rbl` file's bytes. Deterministic: the same arguments give the same bytes.

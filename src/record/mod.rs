@@ -18,7 +18,8 @@
 //! | `/log` | `foxglove.Log` (a first line saying what was flown, then the events as text) | as they happen |
 //!
 //! Beside `NAME.mcap`, a finished recording leaves `NAME.foxglove-layout.json`
-//! ([`layout::foxglove_layout`]): Foxglove's panels for exactly the topics the file holds.
+//! ([`layout::foxglove_layout`]: Foxglove's panels for exactly the topics the file holds) and
+//! `NAME.rbl` ([`blueprint`]: the Rerun blueprint of the same views).
 //!
 //! Use: build the fleet and spawn its aircraft with `observe_every` from
 //! [`RecordingPlan::observe_every`], [`install`] the recorder, step, then
@@ -167,6 +168,8 @@ pub struct RecordingSummary {
     pub totals: WriterTotals,
     /// The Foxglove layout written beside it.
     pub layout: PathBuf,
+    /// The Rerun blueprint written beside it.
+    pub blueprint: PathBuf,
 }
 
 impl RecordingSummary {
@@ -194,7 +197,7 @@ pub fn layout_path(path: &Path) -> PathBuf {
 
 /// The files a finished recording `NAME.mcap` leaves beside itself.
 pub fn sibling_files(path: &Path) -> Vec<PathBuf> {
-    vec![layout_path(path)]
+    vec![layout_path(path), blueprint::blueprint_path_for(path)]
 }
 
 /// `NAME.mcap` → `NAME` + `suffix`, beside it.
@@ -340,7 +343,9 @@ impl RecordingHandle {
         let topics = layout::RecordedTopics { events: totals.events > 0, ..self.topics.clone() };
         let layout = layout_path(&self.path);
         write_json(&layout, &layout::foxglove_layout(&topics))?;
-        Ok(RecordingSummary { path: self.path.clone(), bytes, totals, layout })
+        let blueprint = blueprint::blueprint_path_for(&self.path);
+        blueprint::write_blueprint(&blueprint, &blueprint::application_id_for(&self.path), &topics.watched)?;
+        Ok(RecordingSummary { path: self.path.clone(), bytes, totals, layout, blueprint })
     }
 
     fn join(&mut self) -> Result<WriterTotals, RecordError> {
@@ -362,11 +367,17 @@ impl Drop for RecordingHandle {
     }
 }
 
-/// Writes a small JSON file whole: to `path.part`, then renamed over `path`.
+/// Writes a JSON file whole ([`write_whole`]).
 fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), RecordError> {
-    let part = part_path(path);
     let text = serde_json::to_string_pretty(value).map_err(|e| RecordError::Config(format!("{}: {e}", path.display())))?;
-    std::fs::write(&part, text + "\n").map_err(|e| RecordError::io(format!("cannot write {}", part.display()), e))?;
+    write_whole(path, (text + "\n").as_bytes())
+}
+
+/// Writes a small file whole: to `path.part`, then renamed over `path`, so a reader never
+/// sees half of it.
+pub(crate) fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
+    let part = part_path(path);
+    std::fs::write(&part, bytes).map_err(|e| RecordError::io(format!("cannot write {}", part.display()), e))?;
     std::fs::rename(&part, path).map_err(|e| RecordError::io(format!("cannot rename {} to {}", part.display(), path.display()), e))
 }
 

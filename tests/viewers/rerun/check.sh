@@ -5,8 +5,8 @@
 #
 # Usage: tests/viewers/rerun/check.sh NAME.mcap NAME.rbl OUT.png [check.py options…]
 #   e.g. --default-png DEFAULT.png (also a screenshot without the blueprint), --no-viewer.
-# Python: $RERUN_PYTHON if set, else target/rerun-venv (created with rerun-sdk 0.41 and mcap from
-# PyPI if missing, as .ci/check-recording.sh does). Headless rendering needs a Vulkan driver
+# Python: $RERUN_PYTHON if set, else target/rerun-venv (setup.sh creates it with rerun-sdk 0.41
+# and mcap from PyPI if missing). Headless rendering needs a Vulkan driver
 # (Mesa lavapipe: apt-get install mesa-vulkan-drivers); WGPU_BACKEND defaults to vulkan.
 # Exit status 0 when every check passes.
 set -euo pipefail
@@ -15,17 +15,7 @@ if [ $# -lt 3 ]; then
     exit 2
 fi
 HERE=$(cd "$(dirname "$0")" && pwd)
-ROOT=$(cd "$HERE/../../.." && pwd)
-PY=${RERUN_PYTHON:-}
-if [ -z "$PY" ]; then
-    VENV="$ROOT/target/rerun-venv"
-    if ! "$VENV/bin/rerun" --version 2>/dev/null | grep -q "rerun-cli 0\.41\."; then
-        python3 -m venv "$VENV"
-        "$VENV/bin/pip" install --quiet "rerun-sdk==0.41.*" mcap
-    fi
-    PY="$VENV/bin/python"
-fi
+PY=${RERUN_PYTHON:-$("$HERE/setup.sh")}
 RERUN=${RERUN:-$(dirname "$PY")/rerun}
-"$RERUN" analytics disable >/dev/null 2>&1 || true
 export WGPU_BACKEND=${WGPU_BACKEND:-vulkan}
 exec "$PY" "$HERE/check.py" --rerun "$RERUN" "$@"

@@ -21,7 +21,7 @@ STATE = "skyfleet.AircraftState:message"
 PALETTE = [(230, 159, 0), (86, 180, 233), (0, 158, 115), (240, 228, 66),
            (0, 114, 178), (213, 94, 0), (204, 121, 167), (153, 153, 153)]
 TITLES = {"altitude_m": "altitude h (m)", "airspeed_mps": "airspeed V (m/s)",
-          "alpha_rad": "angle of attack α (rad)", "thrust_n": "thrust T (N)"}
+          "alpha_deg": "angle of attack α (deg)", "thrust_n": "thrust T (N)"}
 
 
 def main():
@@ -29,7 +29,7 @@ def main():
     parser.add_argument("application_id")
     parser.add_argument("out")
     parser.add_argument("--watch", default=",".join(str(i) for i in range(16)))
-    parser.add_argument("--fields", default="altitude_m,airspeed_mps,alpha_rad,thrust_n")
+    parser.add_argument("--fields", default="altitude_m,airspeed_mps,alpha_deg,thrust_n")
     parser.add_argument("--zoom", type=float, default=13.0)
     parser.add_argument("--max-aircraft", type=int, default=16)
     args = parser.parse_args()
