@@ -27,6 +27,7 @@ import io
 import os
 import socket
 import struct
+import signal
 import subprocess
 import sys
 import tempfile
@@ -223,7 +224,10 @@ class Viewer:
         else:
             command += [args.mcap] + ([rbl] if rbl else [])
         self.log = tempfile.NamedTemporaryFile(prefix="rerun-viewer-", suffix=".log", delete=False)
-        self.process = subprocess.Popen(command, stdin=stdin, stdout=self.log, stderr=subprocess.STDOUT, env=env)
+        # Its own process group: the `rerun` entry point is a Python script that starts the
+        # native viewer as a child, and close() must end both.
+        self.process = subprocess.Popen(command, stdin=stdin, stdout=self.log, stderr=subprocess.STDOUT, env=env,
+                                        start_new_session=True)
         deadline = time.time() + 30
         while True:
             try:
@@ -232,6 +236,7 @@ class Viewer:
                 break
             except Exception:
                 if time.time() > deadline or self.process.poll() is not None:
+                    self.close()
                     raise RuntimeError(f"the viewer did not come up; see {self.log.name}")
                 time.sleep(0.5)
         if mode == "convert":
@@ -254,12 +259,20 @@ class Viewer:
             time.sleep(0.5)
 
     def close(self):
-        self.process.terminate()
-        try:
-            self.process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait()
+        """Ends the viewer and every process it started (its whole process group)."""
+        for sig, wait_s in ((signal.SIGTERM, 10), (signal.SIGKILL, None)):
+            try:
+                os.killpg(self.process.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                self.process.wait(timeout=wait_s)
+                # The group may outlive its leader: make sure no child is left.
+                os.killpg(self.process.pid, signal.SIGKILL)
+            except (subprocess.TimeoutExpired, ProcessLookupError):
+                pass
+            else:
+                break
 
 
 def mcap_end_ns(path):
