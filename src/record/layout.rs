@@ -140,6 +140,11 @@ fn time_plot(quantity: &Quantity, recorded: &RecordedTopics) -> Value {
         });
         (quantity.title, paths.collect())
     };
+    plot_panel(title, paths)
+}
+
+/// A plot against time, its legend showing each series' current value.
+fn plot_panel(title: &str, paths: Vec<Value>) -> Value {
     json!({
         "foxglovePanelTitle": title,
         "title": title,
@@ -168,20 +173,7 @@ fn fleet_plot(fleet_size: usize) -> Value {
         .iter()
         .map(|&i| plot_path(&format!("{}.altitude_m[{i}]", topics::FLEET_STATE), &format!("fleet[{i}]")))
         .collect();
-    let title = "Altitude h (m) across the fleet (/fleet/state)";
-    json!({
-        "foxglovePanelTitle": title,
-        "title": title,
-        "paths": paths,
-        "xAxisVal": "timestamp",
-        "showXAxisLabels": true,
-        "showYAxisLabels": true,
-        "showLegend": true,
-        "legendDisplay": "floating",
-        "showPlotValuesInLegend": true,
-        "isSynced": true,
-        "sidebarDimension": 240,
-    })
+    plot_panel("Altitude h (m) across the fleet (/fleet/state)", paths)
 }
 
 fn plot_path(value: &str, label: &str) -> Value {
