@@ -132,13 +132,8 @@ fn input_files(scene: &Scene) -> Vec<PathBuf> {
 /// Refuses, before flying, outputs that would replace an input, each other, a folder or an
 /// unrecovered recording.
 fn check_outputs(scene: &Scene, args: &RunArgs) -> Result<(), CliError> {
-    let recording = match (&args.out, &scene.file.output.mcap, args.no_record) {
-        (_, _, true) => None,
-        (Some(path), _, _) => Some(path.clone()),
-        (None, Some(path), _) => Some(PathBuf::from(path)),
-        (None, None, _) => None,
-    };
     let mut outputs = Vec::new();
+    let recording = recording_path(scene, args);
     if let Some(path) = &recording {
         let flag = if args.out.is_some() { "--out" } else { "[output] mcap" };
         outputs.push(outputs::Output { flag, path, recording: true });
@@ -151,14 +146,19 @@ fn check_outputs(scene: &Scene, args: &RunArgs) -> Result<(), CliError> {
     outputs::check(&input_files(scene), &outputs, args.force)
 }
 
+/// Where the run records: `--out`, else the scene's `[output] mcap`; none with `--no-record`.
+fn recording_path(scene: &Scene, args: &RunArgs) -> Option<PathBuf> {
+    match (&args.out, &scene.file.output.mcap, args.no_record) {
+        (_, _, true) => None,
+        (Some(path), _, _) => Some(path.clone()),
+        (None, Some(path), _) => Some(PathBuf::from(path)),
+        (None, None, _) => None,
+    }
+}
+
 /// The recording the scene and the options ask for, if any.
 fn recording_config(scene: &Scene, args: &RunArgs) -> Result<Option<RecordingConfig>, CliError> {
-    let path = match (&args.out, &scene.file.output.mcap, args.no_record) {
-        (_, _, true) => return Ok(None),
-        (Some(path), _, _) => path.clone(),
-        (None, Some(path), _) => PathBuf::from(path),
-        (None, None, _) => return Ok(None),
-    };
+    let Some(path) = recording_path(scene, args) else { return Ok(None) };
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|e| CliError::input(format!("cannot create {}: {e}", parent.display())))?;
     }
