@@ -1,5 +1,5 @@
 //! Development aid: fly the autopilot on the shipped aircraft and print the responses.
-use skyfleet::controls::autopilot::{Autopilot, AutopilotGains, AutopilotMemory, AutopilotTargets, ControlScaling};
+use skyfleet::pilot::autopilot::{Autopilot, AutopilotGains, AutopilotMemory, AutopilotTargets, ControlScaling};
 use skyfleet::integrator::Integrator;
 use skyfleet::model::airspeed::SpeedSpec;
 use skyfleet::model::{AircraftDefinition, FlightModel};

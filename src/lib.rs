@@ -1,28 +1,23 @@
 //! skyfleet: fleets of fixed-wing aircraft on the seed chapter's Simple Flight Model.
 //!
-//! - [`model`]: the pure flight model, one module per block (no ECS).
-//! - [`integrator`]: fixed-step Euler, RK2 and RK4 over the model's derivative.
-//! - [`controls`]: scheduled input signals and the autopilot (pure).
-//! - [`scene`]: scene files (TOML): format, validation with located errors, fleet setup.
-//! - [`step`]: one aircraft, one step, with validity and ground checks (the shared kernel).
-//! - [`systems`] (folder `systems/`): the bevy_ecs engine that drives the model over fleets.
-//! - [`plain_loop`] (file `benches/plain_loop.rs`): the hand-written baseline loop.
-//! - [`trim`]: equilibria (closed-form level trim and a general Newton trim).
-//! - [`montecarlo`]: Monte Carlo studies: dispersions, outcomes, statistics, plots.
-//! - [`linear`]: linearisation about a trim (eqs 1.82–1.83), eigenvalues and modes.
+//! Three crates, dependencies pointing one way (`docs/architecture.md`):
+//!
+//! - `skyfleet-model` (folder `src/model/`): the pure model, one module per block, and what
+//!   uses it without an ECS (integrator, step kernel, pilots, trim, linearisation, scenes).
+//!   Re-exported here as [`model`] and its modules ([`step`], [`trim`], …).
+//! - `skyfleet-systems` (folder `systems/`): the engine (`bevy_ecs` world, the ordered
+//!   schedule, the fused step pass, the plain loop), re-exported as [`systems`].
+//! - this crate: the engine's plugins and the command line:
+//!   - [`record`]: MCAP recording (a `FleetPlugin`), layouts for Foxglove and Rerun.
+//!   - [`montecarlo`]: Monte Carlo studies (a `FleetPlugin` whose outcome trackers follow
+//!     the step pass), statistics, plots.
+//!   - [`cli`]: the `skyfleet` commands.
+
+pub use skyfleet_model as model;
+pub use skyfleet_model::{integrator, linear, maths, pilot, scene, step, trim};
+pub use skyfleet_systems as systems;
+pub use skyfleet_systems::plain_loop;
 
 pub mod cli;
-pub mod controls;
-pub mod integrator;
-pub mod linear;
-pub mod maths;
-pub mod model;
 pub mod montecarlo;
-#[path = "../benches/plain_loop.rs"]
-pub mod plain_loop;
 pub mod record;
-pub mod scene;
-pub mod step;
-#[path = "../systems/mod.rs"]
-pub mod systems;
-pub mod trim;

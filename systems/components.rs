@@ -6,12 +6,12 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::integrator::Integrator;
-use crate::model::airspeed::Airspeeds;
-use crate::model::environment::{self, Atmosphere, EnvironmentOutputs};
-use crate::model::propulsion::PropulsionOutputs;
-use crate::model::{Controls, FlightModel, State};
-use crate::step::{FlightStatus, Health};
+use skyfleet_model::integrator::Integrator;
+use skyfleet_model::airspeed::Airspeeds;
+use skyfleet_model::environment::{self, Atmosphere, EnvironmentOutputs};
+use skyfleet_model::propulsion::PropulsionOutputs;
+use skyfleet_model::{Controls, FlightModel, State};
+use skyfleet_model::step::{FlightStatus, Health};
 
 /// Stable index of an aircraft in its fleet (spawn order); orders every report.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
@@ -161,7 +161,12 @@ impl WorkerPool {
     /// below one batch of the step kernel. Results never depend on it.
     pub fn chunk_for(&self, len: usize) -> usize {
         let workers = self.pool.as_ref().map_or(1, |pool| pool.current_num_threads());
-        let spread = len.div_ceil(4 * workers).next_multiple_of(crate::maths::lanes::LANES);
+        let spread = len.div_ceil(4 * workers).next_multiple_of(skyfleet_model::maths::lanes::LANES);
         self.chunk_size.min(spread).max(1)
     }
 }
+
+/// Aircraft whose status or warnings changed in this tick's step and the events set has not
+/// looked at yet (written by the Step set, read and reset by the Events set).
+#[derive(Resource, Default, Debug, Clone, Copy)]
+pub struct PendingChanges(pub usize);

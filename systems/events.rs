@@ -3,10 +3,9 @@
 
 use bevy_ecs::prelude::*;
 
-use super::components::*;
-use super::motion::PendingChanges;
-use crate::model::State;
-use crate::step::{FlightStatus, warning};
+use crate::components::*;
+use skyfleet_model::State;
+use skyfleet_model::step::{FlightStatus, warning};
 
 /// What happened to an aircraft.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]

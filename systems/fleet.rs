@@ -1,16 +1,17 @@
-//! `Fleet`: a `World` of aircraft entities with the fleet schedule, the engine's public face.
+//! `Fleet`: a `World` of aircraft entities with the fleet schedule, the engine's public face,
+//! and [`FleetPlugin`], how recording and Monte Carlo extend it.
 
 use bevy_ecs::prelude::*;
 
-use super::components::*;
-use super::controls::{ControlPlans, Piloting};
-use super::events::{EventCounts, EventLog, FleetEvent};
-use super::motion::PendingChanges;
-use super::schedule::build_schedule;
-use crate::controls::PlanEntry;
-use crate::integrator::Integrator;
-use crate::model::{Controls, FlightModel, State};
-use crate::step::Health;
+use crate::components::*;
+use crate::pilots::{ControlPlans, Piloting};
+use crate::events::{EventCounts, EventLog, FleetEvent};
+use crate::schedule::build_schedule;
+use crate::step_pass::{NoFollower, StepFollower};
+use skyfleet_model::pilot::PlanEntry;
+use skyfleet_model::integrator::Integrator;
+use skyfleet_model::{Controls, FlightModel, State};
+use skyfleet_model::step::Health;
 
 /// How a fleet steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,6 +53,18 @@ pub enum FleetError {
     Pool { threads: usize, reason: String },
     #[error("the fleet schedule is not well ordered: {0}")]
     Schedule(String),
+    #[error("the fleet schedule with the {plugin}: {message}")]
+    Plugin { plugin: &'static str, message: String },
+}
+
+/// An extension of the engine (recording, Monte Carlo): it inserts its resources and adds
+/// its systems to the fleet's sets ([`crate::FlightSet`]); [`Fleet::add_plugin`] then checks
+/// that the schedule still builds, every order declared.
+pub trait FleetPlugin {
+    /// What the plugin is, for errors ("recorder").
+    const NAME: &'static str;
+    /// Inserts the plugin's resources into `world` and its systems into `schedule`.
+    fn build(self, world: &mut World, schedule: &mut Schedule);
 }
 
 /// A fleet of aircraft entities and the schedule that steps them.
@@ -76,6 +89,12 @@ pub struct Observation {
 impl Fleet {
     /// An empty fleet; fails on a bad config or an ambiguous schedule.
     pub fn new(config: FleetConfig) -> Result<Self, FleetError> {
+        Self::followed_by::<NoFollower>(config)
+    }
+
+    /// An empty fleet whose Step pass has the `F` of each aircraft that carries one follow
+    /// its step (Monte Carlo's outcome trackers).
+    pub fn followed_by<F: StepFollower>(config: FleetConfig) -> Result<Self, FleetError> {
         if !(config.dt_s > 0.0 && config.dt_s <= 1.0) {
             return Err(FleetError::BadStep(config.dt_s));
         }
@@ -94,7 +113,7 @@ impl Fleet {
         world.init_resource::<ControlPlans>();
         world.init_resource::<EventLog>();
         world.init_resource::<PendingChanges>();
-        let mut schedule = build_schedule();
+        let mut schedule = build_schedule::<F>();
         schedule.initialize(&mut world).map_err(|error| FleetError::Schedule(error.to_string(schedule.graph(), &world)))?;
         Ok(Fleet { world, schedule, next_id: 0 })
     }
@@ -223,14 +242,18 @@ impl Fleet {
         EventCounts::from_log(self.events(), first)
     }
 
-    /// The world, for systems and tests that extend the fleet.
-    pub fn world_mut(&mut self) -> &mut World {
-        &mut self.world
+    /// Adds a plugin's resources and systems; fails if the schedule then has an undeclared
+    /// order (the plugin's systems are removed again only by dropping the fleet).
+    pub fn add_plugin<P: FleetPlugin>(&mut self, plugin: P) -> Result<(), FleetError> {
+        plugin.build(&mut self.world, &mut self.schedule);
+        let Fleet { world, schedule, .. } = self;
+        let built = schedule.initialize(world).map_err(|error| error.to_string(schedule.graph(), world));
+        built.map(|_| ()).map_err(|message| FleetError::Plugin { plugin: P::NAME, message })
     }
 
-    /// The schedule, to add systems to its sets (e.g. controls, recorders).
-    pub fn schedule_mut(&mut self) -> &mut Schedule {
-        &mut self.schedule
+    /// The world, for plugins, reports and tests that read or extend the fleet.
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
     }
 }
 
@@ -255,6 +278,6 @@ fn hot_bundle(id: u32, model: ModelRef, state: State, controls: Controls) -> (Ai
 
 /// The block output components, filled on the first observation tick.
 fn output_bundle() -> (MotionOutputs, EnvironmentOut, PropulsionOut, AeroOut) {
-    let propulsion = crate::model::propulsion::PropulsionOutputs { thrust_total_n: 0.0, fuel_flow_total_kgps: 0.0 };
+    let propulsion = skyfleet_model::propulsion::PropulsionOutputs { thrust_total_n: 0.0, fuel_flow_total_kgps: 0.0 };
     (MotionOutputs::default(), EnvironmentOut::default(), PropulsionOut(propulsion), AeroOut::default())
 }

@@ -10,8 +10,7 @@ use skyfleet::model::environment::G0_MPS2;
 use skyfleet::model::{AircraftDefinition, Controls, FlightModel, State};
 use skyfleet::plain_loop::dispersed_cruise;
 use skyfleet::step::FlightStatus;
-use skyfleet::systems::schedule::build_schedule;
-use skyfleet::systems::{EventKind, Fleet, FleetConfig, FlightSet, FlightState};
+use skyfleet::systems::{EventKind, Fleet, FleetConfig, FleetError, FleetPlugin, FlightSet, FlightState};
 use skyfleet::trim::newton::{NewtonSettings, NewtonStop, solve};
 use skyfleet::trim::{TrimRequest, closed_form_level_trim, trim};
 
@@ -338,17 +337,33 @@ fn writer_two(mut query: Query<&mut Probe>) {
     }
 }
 
+/// Adds two systems that write the same component: ordered through the chained sets, or
+/// both in one set with no order between them.
+struct ProbePlugin {
+    ordered: bool,
+}
+
+impl FleetPlugin for ProbePlugin {
+    const NAME: &'static str = "probe";
+
+    fn build(self, _: &mut World, schedule: &mut Schedule) {
+        if self.ordered {
+            schedule.add_systems(writer_one.in_set(FlightSet::Pilots));
+            schedule.add_systems(writer_two.in_set(FlightSet::Output));
+        } else {
+            schedule.add_systems((writer_one, writer_two).in_set(FlightSet::Pilots));
+        }
+    }
+}
+
 #[test]
 fn an_undeclared_order_between_conflicting_systems_is_an_error() {
-    let mut world = World::new();
-    let mut good = build_schedule();
-    good.add_systems(writer_one.in_set(FlightSet::Controls));
-    good.add_systems(writer_two.in_set(FlightSet::Output));
-    let mut fleet_world = Fleet::new(FleetConfig::default()).expect("fleet");
-    assert!(good.initialize(fleet_world.world_mut()).is_ok(), "ordered through the chained sets");
-    let mut bad = build_schedule();
-    bad.add_systems((writer_one, writer_two).in_set(FlightSet::Controls));
-    let Err(error) = bad.initialize(&mut world) else { panic!("ambiguity must be an error") };
-    let message = error.to_string(bad.graph(), &world);
+    let mut good = Fleet::new(FleetConfig::default()).expect("fleet");
+    good.add_plugin(ProbePlugin { ordered: true }).expect("ordered through the chained sets");
+    let mut bad = Fleet::new(FleetConfig::default()).expect("fleet");
+    let Err(error) = bad.add_plugin(ProbePlugin { ordered: false }) else { panic!("ambiguity must be an error") };
+    let FleetError::Plugin { plugin, message } = &error else { panic!("not a plugin error: {error}") };
+    assert_eq!(*plugin, "probe");
     assert!(message.contains("writer_one") && message.contains("writer_two"), "{message}");
+    assert!(error.to_string().starts_with("the fleet schedule with the probe: "), "{error}");
 }

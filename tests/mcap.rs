@@ -349,7 +349,7 @@ fn sigint_ends_the_run_at_a_step_and_finishes_the_file() {
 
 #[test]
 fn watch_samples_hold_the_controls_of_their_step_when_the_pass_flies_the_pilots() {
-    use skyfleet::controls::{AutopilotMemory, Pilot};
+    use skyfleet::pilot::{AutopilotMemory, Pilot};
     use skyfleet::step::{self, Health, Lane};
     // The climb scene cut to 0.3 s (its turn at 0.2 s), the fleet snapshot at 2 Hz but the
     // watch list at 100 Hz: most watch ticks are no observation ticks, and on those the

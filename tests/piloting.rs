@@ -12,15 +12,15 @@
 
 use std::path::Path;
 
-use skyfleet::controls::autopilot::{AutopilotGains, ControlScaling};
-use skyfleet::controls::{Autopilot, AutopilotMemory, AutopilotTargets, ControlChannel, ControlPlan, Pilot, PlanEntry, Shape, Signal};
+use skyfleet::pilot::autopilot::{AutopilotGains, ControlScaling};
+use skyfleet::pilot::{Autopilot, AutopilotMemory, AutopilotTargets, ControlChannel, ControlPlan, Pilot, PlanEntry, Shape, Signal};
 use skyfleet::integrator::Integrator;
 use skyfleet::maths::lanes::InstructionSet;
 use skyfleet::model::airspeed::SpeedSpec;
 use skyfleet::model::environment::TropopausePressure;
 use skyfleet::model::{AircraftDefinition, Controls, FlightModel, State};
 use skyfleet::step::{self, FlightStatus, Health, Lane};
-use skyfleet::systems::controls::Piloting;
+use skyfleet::systems::pilots::Piloting;
 use skyfleet::systems::{Aircraft, ControlInputs, Fleet, FleetConfig, Status};
 use skyfleet::trim::closed_form_level_trim;
 
@@ -52,7 +52,7 @@ fn plans(model: &FlightModel, trim: &(State, Controls)) -> Vec<PlanEntry> {
     let climb = AutopilotTargets { altitude_m: Some(state.altitude_m + 300.0), airspeed: Some(SpeedSpec::Cas(120.0)), heading_rad: Some(1.0), ..Default::default() };
     let descent = AutopilotTargets { vertical_speed_mps: Some(-40.0), airspeed: Some(SpeedSpec::Mach(0.7)), bank_rad: Some(0.3), ..Default::default() };
     let tas = AutopilotTargets { airspeed: Some(SpeedSpec::Tas(state.airspeed_mps + 5.0)), ..Default::default() };
-    let change = skyfleet::controls::TargetChange { at_s: 1.5, targets: AutopilotTargets { airspeed: Some(SpeedSpec::Eas(118.0)), ..Default::default() } };
+    let change = skyfleet::pilot::TargetChange { at_s: 1.5, targets: AutopilotTargets { airspeed: Some(SpeedSpec::Eas(118.0)), ..Default::default() } };
     let signal = |channel, shape, amplitude| Signal { channel, shape, start_s: 0.5, amplitude, duration_s: 2.0, period_s: 1.0 };
     let plan = |signals, autopilot| PlanEntry { plan: ControlPlan { base, signals, autopilot }, scaling };
     vec![

@@ -107,7 +107,7 @@ impl skyfleet::maths::lanes::LaneKernel for Conversions<'_> {
     type Output = [f64; skyfleet::maths::lanes::LANES];
     #[inline(always)]
     fn run(self) -> Self::Output {
-        skyfleet::controls::autopilot::true_airspeeds_of(self.targets, self.atmospheres)
+        skyfleet::pilot::autopilot::true_airspeeds_of(self.targets, self.atmospheres)
     }
 }
 
@@ -167,7 +167,8 @@ fn model_evaluation_lanes_give_the_scalar_bits() {
 
 #[test]
 fn trackers_followed_in_lanes_end_with_the_bits_of_one_by_one_updates() {
-    use skyfleet::systems::montecarlo::{OutcomeTracker, TrackedRows, TrackerSettings, TrackingStep, Watch, WatchKind};
+    use skyfleet::montecarlo::tracker::{OutcomeTracker, TrackerSettings, TrackingStep, Watch, WatchKind};
+    use skyfleet::systems::SteppedRows;
     use skyfleet::systems::{Aircraft, AircraftId, ControlInputs, FlightState, ModelRef, SimClock, Status};
     let model = transport();
     let mut fleet = fleet(&model);
@@ -185,7 +186,7 @@ fn trackers_followed_in_lanes_end_with_the_bits_of_one_by_one_updates() {
         let states: Vec<_> = fleet.iter().map(|(x, _, _)| FlightState(*x)).collect();
         let controls: Vec<_> = fleet.iter().map(|(_, u, _)| ControlInputs(*u)).collect();
         let statuses: Vec<_> = fleet.iter().map(|(_, _, h)| Status { health: *h, ..Status::default() }).collect();
-        let rows = TrackedRows { models: &[model], states: &states, controls: &controls, aircraft: &aircraft, statuses: &statuses };
+        let rows = SteppedRows { models: &[model], states: &states, controls: &controls, aircraft: &aircraft, statuses: &statuses };
         tracking.follow(&rows, &mut followed);
         for (tracker, (x, u, h)) in one_by_one.iter_mut().zip(&fleet) {
             tracker.update(&model, x, u, h, tracking.step_end_s, tracking.evaluate);

@@ -4,6 +4,7 @@ mod atmosphere;
 mod bench;
 mod bench_record;
 mod bench_scene;
+mod bench_timing;
 mod inspect;
 mod linearize;
 mod merge;

@@ -8,7 +8,7 @@ use super::{CliError, outputs};
 use crate::montecarlo::Study;
 use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, snapshot::RecordingPlan};
 use crate::scene::{self, GroupSetup, Scene};
-use crate::systems::{EventKind, Fleet, FleetConfig};
+use crate::systems::{EventKind, Fleet, spawn};
 
 /// Exit code of a run ended by SIGINT/SIGTERM (its recording is still complete).
 pub const EXIT_INTERRUPTED: i32 = 130;
@@ -181,7 +181,8 @@ fn recording_config(scene: &Scene, args: &RunArgs) -> Result<Option<RecordingCon
     Ok(Some(config))
 }
 
-/// The fleet of the scene: models, plans and aircraft, spawned in group order.
+/// The fleet of the scene (`systems::spawn::scene_fleet`), observing as often as the
+/// recording needs.
 pub fn build_fleet(scene: &Scene, groups: &[GroupSetup], recording: Option<&RecordingConfig>) -> Result<Fleet, CliError> {
     let simulation = &scene.file.simulation;
     let observe_every = match recording {
@@ -190,21 +191,7 @@ pub fn build_fleet(scene: &Scene, groups: &[GroupSetup], recording: Option<&Reco
             .observe_every(),
         None => 0,
     };
-    let config = FleetConfig {
-        dt_s: simulation.dt_s,
-        integrator: simulation.integrator,
-        threads: simulation.threads,
-        observe_every,
-        ..FleetConfig::default()
-    };
-    let mut fleet = Fleet::new(config).map_err(|e| CliError::input(e.to_string()))?;
-    let mut models = std::collections::BTreeMap::new();
-    for group in groups {
-        let model = *models.entry(group.model_name.clone()).or_insert_with(|| fleet.add_model(group.model));
-        let plan = group.plan_entry().map(|entry| fleet.add_plan(entry));
-        fleet.spawn_planned(group.states.iter().map(|state| (model, *state, group.plan.base, plan)));
-    }
-    Ok(fleet)
+    spawn::scene_fleet(scene, groups, observe_every).map_err(|e| CliError::input(e.to_string()))
 }
 
 /// What flying did.

@@ -22,6 +22,7 @@ pub mod plots;
 pub mod spec;
 pub mod stats;
 pub mod study;
+pub mod tracker;
 
 pub use study::{RunOptions, SampleRow, Study, StudyResults};
 

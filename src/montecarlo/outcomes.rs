@@ -6,13 +6,13 @@
 //! out of the statistics (the `count` says how many samples have it).
 
 use super::spec::{OutcomeKind, OutcomeSpec};
-use crate::controls::ControlPlan;
-use crate::controls::autopilot::AutopilotTargets;
+use crate::pilot::ControlPlan;
+use crate::pilot::autopilot::AutopilotTargets;
 use crate::model::State;
 use crate::model::state::STATE_NAMES;
 use crate::systems::EventKind;
 use crate::systems::FleetEvent;
-use crate::systems::montecarlo::{OutcomeTracker, Watch, WatchKind};
+use crate::montecarlo::tracker::{OutcomeTracker, Watch, WatchKind};
 
 /// Built-in outcomes, in column order.
 pub const BUILT_IN: &[&str] = &[

@@ -14,14 +14,14 @@ use super::outcomes::OutcomeSet;
 use super::paths::{self, Target};
 use super::spec::{DispersionSpec, DistributionKind, MonteCarloSection};
 use super::{MonteCarloError, Shard};
-use crate::controls::autopilot::ControlScaling;
-use crate::controls::{ControlPlan, PlanEntry};
+use crate::pilot::autopilot::ControlScaling;
+use crate::pilot::{ControlPlan, PlanEntry};
 use crate::model::{AircraftDefinition, FlightModel, State};
 use crate::record::{self, RecordingConfig, interrupt::InterruptFlag};
 use crate::scene::format::{FleetGroup, Output, SceneFile};
 use crate::scene::{KeyPath, Scene, SceneError, build, validate};
 use crate::step::FlightStatus;
-use crate::systems::montecarlo::{FanRecorder, OutcomeTracker, TrackerSettings, add_montecarlo_systems};
+use super::tracker::{FanRecorder, MonteCarloPlugin, OutcomeTracker, TrackerSettings};
 use crate::systems::{Aircraft, Fleet, FleetConfig, FleetEvent};
 
 /// Most samples one study may fly.
@@ -265,11 +265,13 @@ impl Study {
         if let Some((threshold, chunk)) = options.parallel {
             (config.parallel_threshold, config.chunk_size) = (threshold, chunk);
         }
-        let mut fleet = Fleet::new(config).map_err(|e| MonteCarloError::Input(e.to_string()))?;
+        let mut fleet = Fleet::followed_by::<OutcomeTracker>(config).map_err(|e| MonteCarloError::Input(e.to_string()))?;
         let fan_every = (1.0 / (self.section.fan_rate_hz * simulation.dt_s)).round().max(1.0) as u64;
-        fleet.world_mut().insert_resource(TrackerSettings { evaluate_every: self.section.evaluate_every });
-        fleet.world_mut().insert_resource(FanRecorder { every_steps: fan_every, ..FanRecorder::default() });
-        add_montecarlo_systems(&mut fleet).map_err(MonteCarloError::Input)?;
+        let plugin = MonteCarloPlugin {
+            trackers: TrackerSettings { evaluate_every: self.section.evaluate_every },
+            fan: FanRecorder { every_steps: fan_every, ..FanRecorder::default() },
+        };
+        fleet.add_plugin(plugin).map_err(|e| MonteCarloError::Input(e.to_string()))?;
         Ok(fleet)
     }
 

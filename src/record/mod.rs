@@ -1,6 +1,6 @@
 //! Recording a run to MCAP for Foxglove and Rerun (protobuf, zstd chunks).
 //!
-//! The simulation side ([`crate::systems::output`]) copies each logged instant into a recycled
+//! The simulation side ([`recorder`], an engine plugin) copies each logged instant into a recycled
 //! [`Frame`] and hands it over a bounded channel (back-pressure: memory stays bounded) to one
 //! writer thread that encodes, compresses and writes. Log time is the scene's start epoch plus
 //! simulated time, so the same run gives the same file.
@@ -32,6 +32,7 @@ pub mod geo;
 pub mod inspect;
 pub mod interrupt;
 pub mod layout;
+pub mod recorder;
 pub mod recover;
 pub mod schema;
 pub mod snapshot;
@@ -47,8 +48,8 @@ use bevy_ecs::prelude::*;
 pub use snapshot::{Frame, RecordingPlan, WatchSample, steps_per_sample};
 pub use writer::WriterTotals;
 
-use crate::systems::output::{Recorder, add_recorder_systems};
 use crate::systems::{Aircraft, Fleet, SimClock};
+use recorder::{Recorder, RecorderPlugin};
 use writer::ToWriter;
 
 /// Topic, frame and record names of a recording.
@@ -240,8 +241,7 @@ pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingH
         .spawn(move || writer::run(writer, frames, recycle))
         .map_err(|e| RecordError::io("cannot start the writer thread", e))?;
     let recorder = Recorder::new(plan, sender.clone(), free, watch_entities, fleet.len());
-    fleet.world_mut().insert_resource(recorder);
-    add_recorder_systems(fleet)?;
+    fleet.add_plugin(RecorderPlugin(recorder)).map_err(|e| RecordError::Config(e.to_string()))?;
     let topics = layout::RecordedTopics {
         watched: if config.watch_rate_hz > 0.0 { config.watch_list.clone() } else { Vec::new() },
         fleet: config.fleet_rate_hz > 0.0,

@@ -3,7 +3,7 @@
 //!
 //! Evaluated in two phases around the α̇ algebraic loop (SPEC_NOTES §0 #9, §4 steps 3–12):
 //! [`lift_before_lag`] gives the lift without and per unit α̇; the executive solves the loop
-//! in closed form ([`crate::model::motion::alpha_dot_closed_form`]); [`forces`] completes
+//! in closed form ([`crate::motion::alpha_dot_closed_form`]); [`forces`] completes
 //! forces and moments with that α̇.
 
 pub mod controls;

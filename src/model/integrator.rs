@@ -4,10 +4,11 @@
 //! of aircraft [`FlightModel::derivative_with_terms`] with the terms computed in lanes), so
 //! the blocks run in the same order at every stage (SPEC_NOTES §4).
 
-use crate::model::{Controls, FlightModel, State};
+use crate::{Controls, FlightModel, State};
 
 /// Which explicit integrator advances the state.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum Integrator {
     /// Forward Euler, first order.

@@ -15,10 +15,10 @@
 //! within 0.5°, bank within 0.5°, each once the transient (30–60 s) has passed.
 
 use crate::maths::lanes::LANES;
-use crate::model::airspeed::{self, SpeedSpec, SpeedTarget};
-use crate::model::environment::Atmosphere;
-use crate::model::propulsion::{IDLE_FUEL_DEMAND, MAX_FUEL_DEMAND};
-use crate::model::{Controls, State};
+use crate::airspeed::{self, SpeedSpec, SpeedTarget};
+use crate::environment::Atmosphere;
+use crate::propulsion::{IDLE_FUEL_DEMAND, MAX_FUEL_DEMAND};
+use crate::{Controls, State};
 
 /// What the autopilot holds. `None` leaves that channel to the open-loop plan.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -280,7 +280,7 @@ const REFERENCE_ROLL_POWER: f64 = 20.9;
 impl ControlScaling {
     /// Scaling from the model's control power at a state (central differences of q̇ in δ_T
     /// and ṗ in δ_A), relative to the reference aircraft.
-    pub fn for_model(model: &crate::model::FlightModel, state: &State, controls: &Controls) -> Self {
+    pub fn for_model(model: &crate::FlightModel, state: &State, controls: &Controls) -> Self {
         let step = 1e-4;
         let rate = |tail: f64, aileron: f64| {
             let u = Controls { tail_rad: controls.tail_rad + tail, aileron_rad: controls.aileron_rad + aileron, ..*controls };

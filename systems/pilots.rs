@@ -2,19 +2,19 @@
 //! watch ticks): each piloted aircraft's u_k from its plan (scheduled signals on the base
 //! controls) and autopilot, before the observed blocks run, so that they see the u the step
 //! will hold. On other ticks the Motion set's pass flies the pilots itself, aircraft by
-//! aircraft just before their step (`crate::step::advance_all`), with the air its first
+//! aircraft just before their step (`skyfleet_model::step::advance_all`), with the air its first
 //! stage computes anyway: the same functions, the same bits.
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 
-use super::components::*;
-use crate::controls::autopilot::AutopilotMemory;
-use crate::controls::{self, Pilot, PlanEntry};
-use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
-use crate::model::environment::AltitudeTerms;
-use crate::model::{FlightModel, State};
-use crate::step::FlightStatus;
+use crate::components::*;
+use skyfleet_model::pilot::autopilot::AutopilotMemory;
+use skyfleet_model::pilot::{self, Pilot, PlanEntry};
+use skyfleet_model::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
+use skyfleet_model::environment::AltitudeTerms;
+use skyfleet_model::{FlightModel, State};
+use skyfleet_model::step::FlightStatus;
 
 /// The fleet's control plans; [`Piloting::plan`] indexes it.
 #[derive(Resource, Default)]
@@ -137,12 +137,12 @@ struct PilotLane<'a> {
     pilot: Option<Pilot<'a>>,
     model: &'a FlightModel,
     state: &'a State,
-    controls: &'a mut crate::model::Controls,
+    controls: &'a mut skyfleet_model::Controls,
 }
 
 /// [`LANES`] aircraft's controls as a kernel compiled per instruction set: their altitudes'
 /// terms in vector lanes (those the step's first stage computes), then
-/// [`controls::command_lanes`]. Lane by lane the bits of [`PilotContext::one`].
+/// [`pilot::command_lanes`]. Lane by lane the bits of [`PilotContext::one`].
 struct PilotBatch<'a> {
     time_s: f64,
     dt_s: f64,
@@ -157,7 +157,7 @@ impl LaneKernel for PilotBatch<'_> {
         let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
         let altitudes = AltitudeTerms::for_lanes(&states.map(|state| state.altitude_m));
         let models = batch.each_ref().map(|lane| lane.model);
-        let commands = controls::command_lanes(time_s, dt_s, batch.each_mut().map(|lane| lane.pilot.as_mut()), &models, &states, &altitudes);
+        let commands = pilot::command_lanes(time_s, dt_s, batch.each_mut().map(|lane| lane.pilot.as_mut()), &models, &states, &altitudes);
         for (lane, command) in batch.iter_mut().zip(commands) {
             if let Some(controls) = command {
                 *lane.controls = controls;

@@ -28,10 +28,10 @@ pub use modes::{Mode, eigenvalues, modes};
 
 use nalgebra::DMatrix;
 
-pub use crate::model::motion::INTERFACE_NAMES;
-use crate::model::motion::INTERFACE_COUNT;
-use crate::model::state::{CONTROL_COUNT, CONTROL_NAMES, STATE_COUNT, STATE_NAMES};
-use crate::model::{Controls, FlightModel, Interface, Physics, State};
+pub use crate::motion::INTERFACE_NAMES;
+use crate::motion::INTERFACE_COUNT;
+use crate::state::{CONTROL_COUNT, CONTROL_NAMES, STATE_COUNT, STATE_NAMES};
+use crate::{Controls, FlightModel, Interface, Physics, State};
 use crate::trim::TrimPoint;
 
 /// Number of outputs in y.

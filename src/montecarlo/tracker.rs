@@ -1,9 +1,10 @@
 //! Monte Carlo outcome tracking: each sample's [`OutcomeTracker`] follows its flight step by
 //! step, and a [`FanRecorder`] samples altitude and airspeed of a few samples for the
-//! trajectory fan. The trackers follow each chunk of samples inside the Motion set's pass,
-//! right after the chunk's step ([`TrackingStep::follow`], called by
-//! `motion::integrate_fleet`): a separate pass would read every sample's state again from
-//! memory. The fan recorder runs in `FlightSet::Events` after `collect_events`.
+//! trajectory fan. The trackers follow each chunk of samples inside the engine's Step pass,
+//! right after the chunk's step: [`OutcomeTracker`] is the pass's `StepFollower` (a study's
+//! fleet is `Fleet::followed_by::<OutcomeTracker>`), because a separate pass would read every
+//! sample's state again from memory. The fan recorder runs in `FlightSet::Events` after
+//! `collect_events` ([`MonteCarloPlugin`]).
 //!
 //! Every step (cheap): altitude extremes, distance flown ∫V dt (trapezoid), first times at
 //! altitude, heading and airspeed targets, extremes of state variables. Every
@@ -14,11 +15,9 @@
 use bevy_ecs::prelude::*;
 use smallvec::SmallVec;
 
-use super::components::*;
-use super::events::collect_events;
-use super::fleet::Fleet;
-use super::schedule::FlightSet;
-use crate::controls::autopilot::wrap_pi;
+use crate::pilot::autopilot::wrap_pi;
+use crate::systems::events::collect_events;
+use crate::systems::*;
 use crate::model::airspeed::SpeedTarget;
 use crate::maths::lanes::{InstructionSet, LANES, run_on};
 use crate::model::{Controls, FlightModel, Physics, PhysicsLanes, State};
@@ -214,7 +213,7 @@ impl TrackingStep {
     /// Updates the trackers of a run of samples after their step, [`LANES`] at a time so
     /// that an evaluation step computes the eight model evaluations' terms in vector lanes.
     /// Every tracker ends with the bits [`OutcomeTracker::update`] gives it.
-    pub fn follow(&self, rows: &TrackedRows<'_>, trackers: &mut [OutcomeTracker]) {
+    pub fn follow(&self, rows: &SteppedRows<'_>, trackers: &mut [OutcomeTracker]) {
         let set = InstructionSet::detected();
         for (batch, trackers) in trackers.chunks_mut(LANES).enumerate() {
             let first = batch * LANES;
@@ -229,7 +228,7 @@ impl TrackingStep {
                     trackers[lane].evaluate(rows.model(first + lane), rows.state(first + lane), rows.controls(first + lane), time_s);
                 }
             } else if evaluations.iter().any(Option::is_some) {
-                let physics = run_on(set, rows.physics_lanes(first));
+                let physics = run_on(set, physics_lanes(rows, first));
                 for (lane, time_s) in due {
                     trackers[lane].record(rows.model(first + lane), rows.state(first + lane), &physics[lane], time_s);
                 }
@@ -238,35 +237,20 @@ impl TrackingStep {
     }
 }
 
-/// The rows of one table a run of trackers follows: index by index the same aircraft.
-pub struct TrackedRows<'a> {
-    pub models: &'a [FlightModel],
-    pub states: &'a [FlightState],
-    pub controls: &'a [ControlInputs],
-    pub aircraft: &'a [Aircraft],
-    pub statuses: &'a [Status],
+impl StepFollower for OutcomeTracker {
+    type Settings = TrackerSettings;
+
+    fn follow(clock: &SimClock, settings: &TrackerSettings, rows: &SteppedRows<'_>, trackers: &mut [Self]) {
+        TrackingStep::at(clock, settings).follow(rows, trackers);
+    }
 }
 
-impl TrackedRows<'_> {
-    fn model(&self, row: usize) -> &FlightModel {
-        &self.models[self.aircraft[row].model.0 as usize]
-    }
-
-    fn state(&self, row: usize) -> &State {
-        &self.states[row].0
-    }
-
-    fn controls(&self, row: usize) -> &Controls {
-        &self.controls[row].0
-    }
-
-    /// The model evaluations of rows `first..first + LANES`, as a lane kernel.
-    fn physics_lanes(&self, first: usize) -> PhysicsLanes<'_> {
-        PhysicsLanes {
-            models: std::array::from_fn(|lane| self.model(first + lane)),
-            states: std::array::from_fn(|lane| self.state(first + lane)),
-            controls: std::array::from_fn(|lane| self.controls(first + lane)),
-        }
+/// The model evaluations of rows `first..first + LANES`, as a lane kernel.
+fn physics_lanes<'a>(rows: &'a SteppedRows<'_>, first: usize) -> PhysicsLanes<'a> {
+    PhysicsLanes {
+        models: std::array::from_fn(|lane| rows.model(first + lane)),
+        states: std::array::from_fn(|lane| rows.state(first + lane)),
+        controls: std::array::from_fn(|lane| rows.controls(first + lane)),
     }
 }
 
@@ -296,13 +280,19 @@ pub fn record_fan(clock: Res<SimClock>, mut fan: ResMut<FanRecorder>, query: Que
     }
 }
 
-/// Adds the fan recorder to a fleet's schedule (its resources must be inserted; the trackers
-/// need no system of their own) and checks that the schedule still builds without ambiguity.
-pub fn add_montecarlo_systems(fleet: &mut Fleet) -> Result<(), String> {
-    let mut schedule = std::mem::take(fleet.schedule_mut());
-    schedule.add_systems(record_fan.in_set(FlightSet::Events).after(collect_events));
-    let world = fleet.world_mut();
-    let built = schedule.initialize(world).map_err(|e| e.to_string(schedule.graph(), world));
-    *fleet.schedule_mut() = schedule;
-    built.map(|_| ()).map_err(|message| format!("the fleet schedule with the Monte Carlo trackers: {message}"))
+/// Monte Carlo as an engine plugin: the trackers' settings and the fan recorder with its
+/// system (the trackers themselves follow the Step pass: `Fleet::followed_by`).
+pub struct MonteCarloPlugin {
+    pub trackers: TrackerSettings,
+    pub fan: FanRecorder,
+}
+
+impl FleetPlugin for MonteCarloPlugin {
+    const NAME: &'static str = "Monte Carlo trackers";
+
+    fn build(self, world: &mut World, schedule: &mut Schedule) {
+        world.insert_resource(self.trackers);
+        world.insert_resource(self.fan);
+        schedule.add_systems(record_fan.in_set(FlightSet::Events).after(collect_events));
+    }
 }

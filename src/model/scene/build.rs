@@ -9,12 +9,12 @@ use rand_chacha::ChaCha8Rng;
 use super::error::{KeyPath, SceneError};
 use super::format::*;
 use super::load::{Context, Scene};
-use crate::controls::autopilot::{Autopilot, AutopilotGains, AutopilotTargets, ControlScaling, TargetChange};
-use crate::controls::{ControlPlan, PlanEntry, Signal};
-use crate::model::airspeed::SpeedSpec;
-use crate::model::environment;
-use crate::model::propulsion;
-use crate::model::{Controls, FlightModel, State};
+use crate::pilot::autopilot::{Autopilot, AutopilotGains, AutopilotTargets, ControlScaling, TargetChange};
+use crate::pilot::{ControlPlan, PlanEntry, Signal};
+use crate::airspeed::SpeedSpec;
+use crate::environment;
+use crate::propulsion;
+use crate::{Controls, FlightModel, State};
 use crate::trim::{self, TrimRequest};
 
 /// One group ready to spawn: which model, each aircraft's initial state, the group's plan.
@@ -126,7 +126,7 @@ pub fn initial_condition(model: &FlightModel, initial: &Initial) -> Result<(Stat
     let atmosphere = environment::evaluate(altitude_m, &model.environment).atmosphere;
     let fuel_demand = initial.fuel_demand.unwrap_or(propulsion::IDLE_FUEL_DEMAND);
     let state = State {
-        airspeed_mps: crate::model::airspeed::true_airspeed_mps(speed, &atmosphere),
+        airspeed_mps: crate::airspeed::true_airspeed_mps(speed, &atmosphere),
         bank_rad: initial.bank_deg.to_radians(),
         flight_path_rad: initial.flight_path_deg.to_radians(),
         heading_rad,
@@ -204,7 +204,7 @@ pub fn plan(group: &FleetGroup, base: Controls) -> ControlPlan {
             shape: input.shape,
             start_s: input.start_s,
             amplitude: match input.control {
-                crate::controls::ControlChannel::Fuel => input.amplitude,
+                crate::pilot::ControlChannel::Fuel => input.amplitude,
                 _ => input.amplitude.to_radians(),
             },
             duration_s: input.duration_s,

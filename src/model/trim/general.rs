@@ -17,8 +17,8 @@ use super::{
     TrimError, TrimPoint, TrimRequest, check_aero_limits, check_thrust, flight_condition, least_thrust_speed,
     trim_point,
 };
-use crate::model::propulsion;
-use crate::model::{Controls, FlightModel, State, environment};
+use crate::propulsion;
+use crate::{Controls, FlightModel, State, environment};
 
 /// Number of unknowns (α, δ_T, ω, q).
 const UNKNOWNS: usize = 4;

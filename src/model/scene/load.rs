@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use super::error::{KeyPath, SceneError, line_column, locate, nearest};
 use super::format::SceneFile;
 use super::validate;
-use crate::model::AircraftDefinition;
+use crate::AircraftDefinition;
 
 /// A parsed and validated scene.
 #[derive(Clone, Debug)]

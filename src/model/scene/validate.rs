@@ -5,9 +5,9 @@ use std::collections::BTreeMap;
 
 use super::error::{KeyPath, nearest};
 use super::format::*;
-use crate::controls::{ControlChannel, Shape};
-use crate::model::AircraftDefinition;
-use crate::model::aircraft::Range;
+use crate::pilot::{ControlChannel, Shape};
+use crate::AircraftDefinition;
+use crate::aircraft::Range;
 
 pub type Invalid = (KeyPath, String);
 

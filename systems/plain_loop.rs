@@ -1,15 +1,14 @@
 //! The plain hand-written loop: the fleet as a few `Vec`s, stepped with the same kernel
-//! (`crate::step::advance_all`) and the same thread pool policy as the ECS engine, so the ECS
+//! (`skyfleet_model::step::advance_all`) and the same thread pool policy as the ECS engine, so the ECS
 //! overhead is measured in the same run. Aircraft hold their controls or are flown by a
-//! control plan (as a scene's are: `skyfleet bench --scene`). Compiled into the library too
-//! (the `bench` command runs it beside the engine).
+//! control plan (as a scene's are: `skyfleet bench --scene`, through `crate::spawn`).
 
 use rayon::prelude::*;
 
-use crate::controls::{AutopilotMemory, Pilot, PlanEntry};
-use crate::integrator::Integrator;
-use crate::model::{Controls, FlightModel, State};
-use crate::step::{self, Health};
+use skyfleet_model::pilot::{AutopilotMemory, Pilot, PlanEntry};
+use skyfleet_model::integrator::Integrator;
+use skyfleet_model::{Controls, FlightModel, State};
+use skyfleet_model::step::{self, Health};
 
 /// A fleet as struct-of-vectors, no ECS.
 pub struct PlainFleet {
@@ -37,9 +36,16 @@ impl PlainFleet {
     /// A fleet of one model (more with [`Self::add_model`]); `threads` > 1 builds a pool of
     /// exactly that many workers.
     pub fn new(model: FlightModel, dt_s: f64, integrator: Integrator, threads: usize, chunk_size: usize) -> Self {
+        let mut fleet = Self::empty(dt_s, integrator, threads, chunk_size);
+        fleet.add_model(model);
+        fleet
+    }
+
+    /// A fleet with no model yet ([`Self::add_model`]).
+    pub fn empty(dt_s: f64, integrator: Integrator, threads: usize, chunk_size: usize) -> Self {
         let pool = (threads > 1).then(|| rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok()).flatten();
         PlainFleet {
-            models: vec![model],
+            models: Vec::new(),
             plans: Vec::new(),
             states: Vec::new(),
             controls: Vec::new(),

@@ -12,8 +12,8 @@ pub use autopilot::{Autopilot, AutopilotMemory, AutopilotTargets, ControlScaling
 pub use signal::{ControlChannel, Shape, Signal};
 
 use crate::maths::lanes::LANES;
-use crate::model::environment::{self, AltitudeTerms, Atmosphere};
-use crate::model::{Controls, FlightModel, State};
+use crate::environment::{self, AltitudeTerms, Atmosphere};
+use crate::{Controls, FlightModel, State};
 
 /// Everything that drives one aircraft's controls: the initial (usually trim) u, scheduled
 /// signals added to it, and optionally an autopilot that overrides the channels it flies.
@@ -81,7 +81,7 @@ impl Pilot<'_> {
 /// [`Pilot::command`] of [`LANES`] aircraft at once, for the lanes that have a pilot (the
 /// others are `None`), from their altitudes' terms (computed in lanes by the caller): the
 /// airspeed targets' conversions run in vector lanes
-/// ([`crate::model::airspeed::true_airspeeds_lanes`]), then each autopilot's loops. Lane by
+/// ([`crate::airspeed::true_airspeeds_lanes`]), then each autopilot's loops. Lane by
 /// lane the bits of [`Pilot::command`].
 #[inline(always)]
 pub fn command_lanes(

@@ -6,12 +6,12 @@
 //! The kernel shared by the ECS motion system and the plain hand-written loop of the
 //! benchmarks, so the two measure the same work. No allocation, no I/O.
 
-use crate::controls::{self, Pilot};
+use crate::pilot::{self, Pilot};
 use crate::integrator::{self, Integrator};
 use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
-use crate::model::environment::{self, MAX_GEOPOTENTIAL_M};
-use crate::model::propulsion::IDLE_SPEED;
-use crate::model::{Controls, FlightModel, PreparedControls, State, StateTerms};
+use crate::environment::{self, MAX_GEOPOTENTIAL_M};
+use crate::propulsion::IDLE_SPEED;
+use crate::{Controls, FlightModel, PreparedControls, State, StateTerms};
 
 /// Mach number above which the model's accuracy is questionable (chapter targets 0.85).
 pub const MACH_WARNING: f64 = 0.85;
@@ -197,7 +197,7 @@ fn fly_pilots(
     }
     let altitudes = terms.map(|terms| terms.altitude);
     let pilots = batch.each_mut().map(|lane| lane.pilot.as_mut());
-    let commands = controls::command_lanes(time_s, dt_s, pilots, models, states, &altitudes);
+    let commands = pilot::command_lanes(time_s, dt_s, pilots, models, states, &altitudes);
     for (lane, command) in batch.iter_mut().zip(commands) {
         if let Some(controls) = command {
             *lane.controls = controls;

@@ -6,10 +6,10 @@
 //! r = D/(n_eng δ X_max) and ω solves eq 1.31 on its upper branch.
 
 use super::{Condition, TrimError, TrimPoint, check_aero_limits, check_thrust, flight_condition, trim_point};
-use crate::model::aero::lift_slope::wing_lift_slope_per_rad;
-use crate::model::airspeed::SpeedSpec;
-use crate::model::propulsion::{self, ThrustModel};
-use crate::model::{Controls, FlightModel, State, environment};
+use crate::aero::lift_slope::wing_lift_slope_per_rad;
+use crate::airspeed::SpeedSpec;
+use crate::propulsion::{self, ThrustModel};
+use crate::{Controls, FlightModel, State, environment};
 
 /// α and δ_T of the closed form at a condition, rad.
 fn alpha_and_tail_rad(model: &FlightModel, condition: &Condition) -> (f64, f64) {

@@ -188,8 +188,8 @@ fn yes() -> bool {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct InputSignal {
-    pub control: crate::controls::ControlChannel,
-    pub shape: crate::controls::Shape,
+    pub control: crate::pilot::ControlChannel,
+    pub shape: crate::pilot::Shape,
     #[serde(default)]
     pub start_s: f64,
     /// Degrees for tail, aileron and flap; referred fuel-flow units for fuel.

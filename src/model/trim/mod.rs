@@ -19,10 +19,10 @@ pub mod newton;
 pub use general::trim;
 pub use level::closed_form_level_trim;
 
-use crate::model::airspeed::{self, SpeedSpec};
-use crate::model::environment::{self, MAX_GEOPOTENTIAL_M};
-use crate::model::propulsion::{self, IDLE_SPEED};
-use crate::model::{Controls, FlightModel, State};
+use crate::airspeed::{self, SpeedSpec};
+use crate::environment::{self, MAX_GEOPOTENTIAL_M};
+use crate::propulsion::{self, IDLE_SPEED};
+use crate::{Controls, FlightModel, State};
 
 /// Largest |α| accepted at trim, rad. The model has no stall (SPEC_NOTES §2.5: valid for
 /// |α| ≲ 10°); 0.3 rad = 17° is the outer edge of plausibility.

@@ -1,10 +1,11 @@
-//! Output set: the recorder's systems. They copy the logged instant into a recycled
-//! [`Frame`] and hand it to the writer thread over a bounded channel; they never do I/O, and
-//! after warm-up they allocate nothing.
+//! The recorder as an engine plugin ([`RecorderPlugin`]): its systems copy the logged
+//! instant into a recycled [`Frame`] and hand it to the writer thread over a bounded
+//! channel; they never do I/O, and after warm-up they allocate nothing.
 //!
-//! - [`sample_watch`] (Motion set, before the integrator, on watch ticks): the watch list's
-//!   full state at t_k with its Table 1.2 outputs, computed with the model's own blocks for
-//!   these few aircraft only (so the fleet need not observe at the watch rate).
+//! - [`sample_watch`] (Observe set, on watch ticks): the watch list's full state at t_k
+//!   with its Table 1.2 outputs, through the engine's own block bridges
+//!   (`systems::observe::block_outputs`) for these few aircraft only (so the fleet need not
+//!   observe at the watch rate).
 //! - [`record_output`] (Output set, before `advance_clock`, every tick): the fleet-wide
 //!   snapshot from the observed outputs on fleet ticks, the tick's new events, the flush flag;
 //!   sends the frame.
@@ -14,19 +15,15 @@ use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
 
 use bevy_ecs::prelude::*;
 
-use super::components::*;
-use super::controls::EarlyControlReads;
-use super::events::EventLog;
-use super::fleet::Fleet;
-use super::motion::integrate_fleet;
-use super::schedule::{FlightSet, advance_clock};
-use crate::model::airspeed;
-use crate::model::motion::FlightPathTrig;
+use super::schema::{AircraftState, FleetState};
+use super::writer::ToWriter;
+use super::{Frame, RecordingPlan, WatchSample};
 use crate::model::{Controls, FlightModel, State};
-use crate::record::schema::{AircraftState, FleetState};
-use crate::record::writer::ToWriter;
-use crate::record::{Frame, RecordError, RecordingPlan, WatchSample};
 use crate::step::Health;
+use crate::systems::observe::{BlockOutputs, block_outputs};
+use crate::systems::pilots::EarlyControlReads;
+use crate::systems::schedule::advance_clock;
+use crate::systems::*;
 
 /// The simulation side of a recording.
 #[derive(Resource)]
@@ -198,14 +195,12 @@ fn resize_columns(fleet: &mut FleetState, len: usize) {
 }
 
 /// One aircraft's full record at t_k: x, u, and the Flight Environment (eqs 1.10–1.17 with
-/// the air data of 1.75–1.79), Propulsion (1.18–1.37) and Aerodynamics (1.38–1.74) block
-/// outputs, computed by the model's blocks exactly as the fleet's observation systems do.
+/// the air data of 1.75–1.79), Aerodynamics (1.38–1.74) and Propulsion (1.18–1.37) block
+/// outputs, computed by the same bridges as the fleet's Observe sets.
 pub fn watch_state(model: &FlightModel, clock: &SimClock, id: u32, x: &State, u: &Controls, health: &Health) -> AircraftState {
-    let environment = model.environment_block(x);
-    let atmosphere = &environment.outputs.atmosphere;
-    let speeds = airspeed::airspeeds(x.airspeed_mps, atmosphere);
-    let propulsion = model.propulsion_block(x, &environment);
-    let (aero, alpha_dot_radps) = model.aerodynamics_block(x, &model.prepare(u), &environment, &FlightPathTrig::new(x));
+    let BlockOutputs { environment, aero, propulsion: PropulsionOut(propulsion) } = block_outputs(model, x, u);
+    let outputs = environment.to_outputs();
+    let atmosphere = &outputs.atmosphere;
     AircraftState {
         time_s: clock.time_s(),
         step_index: clock.step_index,
@@ -232,14 +227,14 @@ pub fn watch_state(model: &FlightModel, clock: &SimClock, id: u32, x: &State, u:
         pressure_pa: atmosphere.pressure_pa,
         density_kgpm3: atmosphere.density_kgpm3,
         speed_of_sound_mps: atmosphere.speed_of_sound_mps,
-        gravity_mps2: environment.outputs.gravity_mps2,
+        gravity_mps2: outputs.gravity_mps2,
         pressure_ratio: atmosphere.delta_rel,
         temperature_ratio: atmosphere.theta_rel,
         density_ratio: atmosphere.sigma_rel,
-        mach: speeds.mach,
-        dynamic_pressure_pa: speeds.dynamic_pressure_pa,
-        equivalent_airspeed_mps: speeds.equivalent_airspeed_mps,
-        calibrated_airspeed_mps: speeds.calibrated_airspeed_mps,
+        mach: environment.mach,
+        dynamic_pressure_pa: environment.dynamic_pressure_pa,
+        equivalent_airspeed_mps: environment.equivalent_airspeed_mps,
+        calibrated_airspeed_mps: environment.calibrated_airspeed_mps,
         thrust_n: propulsion.thrust_total_n,
         fuel_flow_kgps: propulsion.fuel_flow_total_kgps,
         lift_n: aero.lift_n,
@@ -247,7 +242,7 @@ pub fn watch_state(model: &FlightModel, clock: &SimClock, id: u32, x: &State, u:
         pitching_moment_nm: aero.pitching_moment_nm,
         rolling_moment_nm: aero.rolling_moment_nm,
         lift_coefficient: aero.lift_coefficient,
-        alpha_dot_radps,
+        alpha_dot_radps: aero.alpha_dot_radps,
         bank_deg: x.bank_rad.to_degrees(),
         flight_path_deg: x.flight_path_rad.to_degrees(),
         heading_deg: x.heading_rad.to_degrees(),
@@ -260,17 +255,19 @@ pub fn watch_state(model: &FlightModel, clock: &SimClock, id: u32, x: &State, u:
     }
 }
 
-/// Adds the recorder systems to the fleet's schedule and checks the schedule still builds
-/// (ordered, no ambiguity); the [`Recorder`] resource must be in the world.
-pub fn add_recorder_systems(fleet: &mut Fleet) -> Result<(), RecordError> {
-    let mut schedule = std::mem::take(fleet.schedule_mut());
-    schedule.add_systems(sample_watch.in_set(FlightSet::Motion).before(integrate_fleet));
-    schedule.add_systems(record_output.in_set(FlightSet::Output).before(advance_clock));
-    let world = fleet.world_mut();
-    // The watch samples read u_k before Motion: the Controls set flies the pilots then.
-    let every_steps = world.get_resource::<Recorder>().map_or(0, |recorder| recorder.plan.watch_every_steps);
-    world.insert_resource(EarlyControlReads { every_steps });
-    let built = schedule.initialize(world).map_err(|e| e.to_string(schedule.graph(), world));
-    *fleet.schedule_mut() = schedule;
-    built.map(|_| ()).map_err(|message| RecordError::Config(format!("the fleet schedule with the recorder: {message}")))
+/// The recorder as a plugin: the [`Recorder`] resource (the writer's end of the channel)
+/// and its two systems; the watch interval as [`EarlyControlReads`], because the watch
+/// samples read u_k before the Step set (the Pilots set flies the pilots on those ticks).
+pub struct RecorderPlugin(pub Recorder);
+
+impl FleetPlugin for RecorderPlugin {
+    const NAME: &'static str = "recorder";
+
+    fn build(self, world: &mut World, schedule: &mut Schedule) {
+        let every_steps = self.0.plan.watch_every_steps;
+        world.insert_resource(self.0);
+        world.insert_resource(EarlyControlReads { every_steps });
+        schedule.add_systems(sample_watch.in_set(FlightSet::Observe));
+        schedule.add_systems(record_output.in_set(FlightSet::Output).before(advance_clock));
+    }
 }

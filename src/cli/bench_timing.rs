@@ -1,0 +1,103 @@
+//! `skyfleet bench`'s timing and report, shared by the synthetic cruise fleet
+//! (`bench.rs`) and a scene's fleet (`bench_scene.rs`).
+
+use std::path::Path;
+use std::time::Instant;
+
+use crate::integrator::Integrator;
+use crate::maths::lanes::InstructionSet;
+
+/// How a bench times and reports (from `BenchArgs`).
+#[derive(Clone, Copy, Debug)]
+pub struct TimingOptions {
+    /// Steps to time, after a warm-up of 5 % of them (at least 2).
+    pub steps: u64,
+    pub threads: usize,
+    /// Skip the plain-loop baseline.
+    pub no_baseline: bool,
+    /// One JSON object instead of text.
+    pub json: bool,
+}
+
+/// One timed run.
+pub struct Timing {
+    pub aircraft_steps_per_s: f64,
+    pub bytes_per_aircraft: f64,
+}
+
+/// Runs a warm-up, then times `args.steps` calls of `step` over `aircraft` aircraft; bytes
+/// per aircraft are the resident-set growth since `before` (read before the fleet was built).
+pub fn time_steps(args: &TimingOptions, aircraft: usize, before: usize, mut step: impl FnMut()) -> Timing {
+    (0..warmup_steps(args)).for_each(|_| step());
+    let start = Instant::now();
+    (0..args.steps).for_each(|_| step());
+    let seconds = start.elapsed().as_secs_f64();
+    let bytes = resident_bytes().saturating_sub(before) as f64;
+    Timing { aircraft_steps_per_s: (aircraft as f64 * args.steps as f64) / seconds, bytes_per_aircraft: bytes / aircraft.max(1) as f64 }
+}
+
+/// One line of the text report.
+pub fn print_timing(label: &str, timing: &Timing) {
+    println!(
+        "{label:<11}: {:>7.2} M aircraft-steps/s  {:>7.1} ns/aircraft-step  {:>6.0} bytes/aircraft",
+        timing.aircraft_steps_per_s / 1e6,
+        1e9 / timing.aircraft_steps_per_s,
+        timing.bytes_per_aircraft
+    );
+}
+
+fn warmup_steps(args: &TimingOptions) -> u64 {
+    (args.steps / 20).max(2)
+}
+
+/// What a timed run flew, for its report.
+pub struct Flown<'a> {
+    /// The scene whose fleet it was (`bench --scene`), if any.
+    pub scene: Option<&'a Path>,
+    pub aircraft: usize,
+    pub integrator: Integrator,
+    pub dt_s: f64,
+}
+
+/// The engine's timing and the plain loop's (if timed), as text or one JSON object.
+pub fn report(args: &TimingOptions, flown: &Flown<'_>, ecs: &Timing, plain: Option<&Timing>) {
+    let ratio = plain.map(|p| ecs.aircraft_steps_per_s / p.aircraft_steps_per_s);
+    let integrator = format!("{:?}", flown.integrator).to_lowercase();
+    let kernel = InstructionSet::detected().name();
+    if args.json {
+        let value = serde_json::json!({
+            "scene": flown.scene.map(|path| path.display().to_string()),
+            "aircraft": flown.aircraft,
+            "steps": args.steps,
+            "threads": args.threads,
+            "integrator": integrator,
+            "dt_s": flown.dt_s,
+            "instruction_set": kernel,
+            "aircraft_steps_per_s": ecs.aircraft_steps_per_s,
+            "ns_per_aircraft_step": 1e9 / ecs.aircraft_steps_per_s,
+            "bytes_per_aircraft": ecs.bytes_per_aircraft,
+            "plain_aircraft_steps_per_s": plain.map(|p| p.aircraft_steps_per_s),
+            "plain_bytes_per_aircraft": plain.map(|p| p.bytes_per_aircraft),
+            "ecs_over_plain": ratio,
+        });
+        println!("{value}");
+        return;
+    }
+    let scene = flown.scene.map(|path| format!("{}: ", path.display())).unwrap_or_default();
+    println!(
+        "{scene}{} aircraft × {} steps, {} thread(s), {integrator}, dt {} s, {kernel} kernel",
+        flown.aircraft, args.steps, args.threads, flown.dt_s
+    );
+    print_timing("ECS engine", ecs);
+    if let (Some(plain), Some(ratio)) = (plain, ratio) {
+        print_timing("plain loop", plain);
+        println!("ECS / plain: {ratio:.3}");
+    }
+}
+
+/// Resident set size of this process, bytes (Linux /proc; 0 where unavailable).
+pub fn resident_bytes() -> usize {
+    let statm = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
+    let pages: usize = statm.split_whitespace().nth(1).and_then(|v| v.parse().ok()).unwrap_or(0);
+    pages * 4096
+}
