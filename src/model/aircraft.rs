@@ -6,7 +6,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::aero::lift_slope::section_slope_ratio;
+use super::airfoil::section_slope_ratio;
 use super::environment::EnvironmentOptions;
 use super::propulsion::{EngineDefinition, ThrustModel};
 

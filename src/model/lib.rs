@@ -9,7 +9,7 @@
 //! |---|---|---|
 //! | Flight Environment | [`environment`] | 1.10–1.17 |
 //! | Airspeeds | [`airspeed`] | 1.75–1.79 |
-//! | Aerodynamics | [`aero`] | 1.38–1.74 |
+//! | Aerodynamics | [`aero`] (sections: [`airfoil`]) | 1.38–1.74 |
 //! | Propulsion | [`propulsion`], [`thrust_lapse`] | 1.18–1.37 |
 //! | Motion | [`motion`] | 1.1–1.9 |
 //! | executive (G and H) | [`flight_model`] | 1.80–1.81 |
@@ -32,6 +32,7 @@ pub mod maths;
 
 pub mod aero;
 pub mod aircraft;
+pub mod airfoil;
 pub mod airspeed;
 pub mod environment;
 pub mod flight_model;

@@ -12,7 +12,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::stats::Statistics;
-use super::study::{STATUSES, SampleRow};
+use super::study::{STATUSES, SampleRow, StudyResults};
 use super::{MonteCarloError, Shard};
 
 /// A study's table: what `outcomes.csv` holds, with the study's size and seed.
@@ -213,4 +213,17 @@ fn short(value: f64) -> String {
 
 fn decimals(magnitude: f64) -> usize {
     if magnitude == 0.0 { 1 } else { (4 - magnitude.log10().floor() as i64).clamp(0, 7) as usize }
+}
+
+impl StudyResults {
+    /// The outcome table of these results.
+    pub fn table(&self) -> OutcomeTable {
+        OutcomeTable {
+            samples: self.samples,
+            seed: self.seed,
+            input_names: self.input_names.clone(),
+            outcome_names: self.outcome_names.clone(),
+            rows: self.rows.clone(),
+        }
+    }
 }

@@ -15,14 +15,14 @@ use super::paths::{self, Target};
 use super::spec::{DispersionSpec, DistributionKind, MonteCarloSection};
 use super::{MonteCarloError, Shard};
 use crate::pilot::autopilot::ControlScaling;
-use crate::pilot::{ControlPlan, PlanEntry};
+use crate::pilot::ControlPlan;
 use crate::model::{AircraftDefinition, FlightModel, State};
 use crate::record::{self, RecordingConfig, interrupt::InterruptFlag};
 use crate::scene::format::{FleetGroup, Output, SceneFile};
-use crate::scene::{KeyPath, Scene, SceneError, build, validate};
+use crate::scene::{GroupSetup, KeyPath, Scene, SceneError, build, validate};
 use crate::step::FlightStatus;
 use super::tracker::{FanRecorder, MonteCarloPlugin, OutcomeTracker, TrackerSettings};
-use crate::systems::{Aircraft, Fleet, FleetConfig, FleetEvent};
+use crate::systems::{Aircraft, Fleet, FleetConfig, FleetEvent, spawn};
 
 /// Most samples one study may fly.
 pub const MAX_SAMPLES: u64 = 100_000_000;
@@ -278,21 +278,19 @@ impl Study {
     /// Spawns the built samples in index order with their trackers; returns the flown sample
     /// indices (fleet id k flies `flown[k]`).
     fn spawn(&self, fleet: &mut Fleet, nominal: &FlightModel, first: u64, setups: &[Setup]) -> Result<Vec<u64>, MonteCarloError> {
-        let shared = fleet.add_model(*nominal);
-        let mut rows = Vec::new();
+        let mut groups = Vec::new();
         let mut trackers = Vec::new();
         let mut flown = Vec::new();
         for (offset, (_, built)) in setups.iter().enumerate() {
             let Ok(built) = built else { continue };
-            let model = built.model.map_or(shared, |own| fleet.add_model(own));
-            let piloted = !built.plan.signals.is_empty() || built.plan.autopilot.is_some();
-            let plan = piloted.then(|| fleet.add_plan(PlanEntry { plan: built.plan.clone(), scaling: built.scaling }));
-            rows.push((model, built.state, built.plan.base, plan));
-            let flown_model = built.model.as_ref().unwrap_or(nominal);
-            trackers.push(OutcomeTracker::new(flown_model, &built.state, &built.plan.base, self.outcomes.watches(&built.plan)));
-            flown.push(first + offset as u64);
+            let index = first + offset as u64;
+            let model_name = if built.model.is_some() { format!("sample {index}") } else { String::new() };
+            let model = built.model.unwrap_or(*nominal);
+            groups.push(GroupSetup { model_name, model, states: vec![built.state], plan: built.plan.clone(), scaling: built.scaling });
+            trackers.push(OutcomeTracker::new(&model, &built.state, &built.plan.base, self.outcomes.watches(&built.plan)));
+            flown.push(index);
         }
-        fleet.spawn_planned(rows);
+        spawn::spawn_groups(fleet, &groups);
         let world = fleet.world_mut();
         let mut entities: Vec<(u32, bevy_ecs::entity::Entity)> = world.query::<(bevy_ecs::entity::Entity, &Aircraft)>().iter(world).map(|(e, a)| (a.id.0, e)).collect();
         entities.sort_unstable();
@@ -488,17 +486,4 @@ fn correlation(section: &MonteCarloSection, dispersions: &[Dispersion]) -> Resul
         matrix[b][a] = pair.coefficient;
     }
     cholesky(&matrix).map(Some).ok_or((section.correlation.len() - 1, "the correlation matrix is not positive definite".to_string()))
-}
-
-impl StudyResults {
-    /// The outcome table of these results.
-    pub fn table(&self) -> super::files::OutcomeTable {
-        super::files::OutcomeTable {
-            samples: self.samples,
-            seed: self.seed,
-            input_names: self.input_names.clone(),
-            outcome_names: self.outcome_names.clone(),
-            rows: self.rows.clone(),
-        }
-    }
 }

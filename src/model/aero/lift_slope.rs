@@ -2,18 +2,7 @@
 
 use std::f64::consts::PI;
 
-/// Eq 1.40: incompressible section lift-curve slope a_2D = 2π + 4.9 (t/c), per rad.
-/// (SPEC_NOTES §0 #16: no Mach number here; compressibility enters only via eq 1.41.)
-#[inline]
-pub fn section_lift_slope_per_rad(thickness_ratio: f64) -> f64 {
-    2.0 * PI + 4.9 * thickness_ratio
-}
-
-/// κ = a_2D / 2π, the section-slope ratio of eq 1.41.
-#[inline]
-pub fn section_slope_ratio(thickness_ratio: f64) -> f64 {
-    section_lift_slope_per_rad(thickness_ratio) / (2.0 * PI)
-}
+pub use crate::airfoil::{section_lift_slope_per_rad, section_slope_ratio};
 
 /// Eq 1.41, DATCOM lift-curve slope of an unswept wing:
 /// a = 2πA / (2 + √(4 + (A/κ)²(1 − M²))), per rad. Valid for M < 1 (callers guard).
