@@ -1,7 +1,7 @@
 //! From the model's flat-Earth frame (e East, n North, h up, metres about the scene origin)
 //! to what viewers draw: latitude/longitude for maps and an attitude quaternion for 3D.
 
-use nalgebra::{UnitQuaternion, Vector3};
+use glam::DQuat;
 
 /// WGS-84 semi-major axis, m (NIMA TR8350.2, table 3.1).
 pub const WGS84_A_M: f64 = 6_378_137.0;
@@ -54,10 +54,24 @@ fn wrap_longitude_deg(longitude_deg: f64) -> f64 {
 /// Returned as (x, y, z, w).
 pub fn attitude_enu(heading_rad: f64, flight_path_rad: f64, bank_rad: f64, alpha_rad: f64) -> [f64; 4] {
     let yaw = std::f64::consts::FRAC_PI_2 - heading_rad;
-    let wind = UnitQuaternion::from_euler_angles(bank_rad, -flight_path_rad, yaw);
-    let body = wind * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -alpha_rad);
-    let q = body.quaternion();
-    [q.i, q.j, q.k, q.w]
+    let wind = yaw_pitch_roll(yaw, -flight_path_rad, bank_rad);
+    let body = wind * DQuat::from_rotation_y(-alpha_rad);
+    body.to_array()
+}
+
+/// q_z(yaw) q_y(pitch) q_x(roll) in closed form (the half-angle products, as nalgebra's
+/// `from_euler_angles` computes them, so the recorded poses keep their bits; glam's
+/// `from_euler(EulerRot::ZYX, …)` is the same rotation rounded differently).
+fn yaw_pitch_roll(yaw: f64, pitch: f64, roll: f64) -> DQuat {
+    let (sr, cr) = (roll * 0.5).sin_cos();
+    let (sp, cp) = (pitch * 0.5).sin_cos();
+    let (sy, cy) = (yaw * 0.5).sin_cos();
+    DQuat::from_xyzw(
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    )
 }
 
 /// Ground velocity in ENU (no wind: the air-relative velocity), m/s.
@@ -69,6 +83,7 @@ pub fn velocity_enu_mps(airspeed_mps: f64, flight_path_rad: f64, heading_rad: f6
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
 
     #[test]
     fn one_degree_of_latitude_is_about_111_km() {
@@ -83,17 +98,26 @@ mod tests {
     #[test]
     fn heading_east_level_points_body_x_east() {
         let [x, y, z, w] = attitude_enu(std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0);
-        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
-        let forward = q * Vector3::x();
-        assert!((forward - Vector3::x()).norm() < 1e-12);
+        let q = DQuat::from_xyzw(x, y, z, w);
+        let forward = q * DVec3::X;
+        assert!((forward - DVec3::X).length() < 1e-12);
         // Climbing at 0.1 rad heading North: forward has +North and +Up.
         let [x, y, z, w] = attitude_enu(0.0, 0.1, 0.0, 0.0);
-        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
-        let forward = q * Vector3::x();
-        assert!((forward - Vector3::new(0.0, 0.1f64.cos(), 0.1f64.sin())).norm() < 1e-12);
+        let q = DQuat::from_xyzw(x, y, z, w);
+        let forward = q * DVec3::X;
+        assert!((forward - DVec3::new(0.0, 0.1f64.cos(), 0.1f64.sin())).length() < 1e-12);
         // Bank right wing down: the body's left (y) axis tilts up.
         let [x, y, z, w] = attitude_enu(0.0, 0.0, 0.3, 0.0);
-        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
-        assert!((q * Vector3::y()).z > 0.0);
+        let q = DQuat::from_xyzw(x, y, z, w);
+        assert!((q * DVec3::Y).z > 0.0);
+    }
+
+    #[test]
+    fn the_closed_form_is_glams_zyx_rotation() {
+        for (yaw, pitch, roll) in [(0.3, -0.2, 1.1), (-2.9, 0.7, -0.4), (1.0, 0.0, 0.0)] {
+            let closed = yaw_pitch_roll(yaw, pitch, roll);
+            let euler = DQuat::from_euler(glam::EulerRot::ZYX, yaw, pitch, roll);
+            assert!(closed.abs_diff_eq(euler, 1e-15), "{closed} vs {euler}");
+        }
     }
 }
