@@ -6,11 +6,9 @@
 //! digit); the CSV prints f64 with Rust's shortest round-trip Display, so nothing is lost.
 
 use std::collections::BTreeMap;
-use std::process::{Command, Output};
 
-fn skyfleet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).output().expect("skyfleet runs")
-}
+mod common;
+use common::{sig9, skyfleet};
 
 /// Runs a command that must succeed and returns its stdout.
 fn success(args: &[&str]) -> String {
@@ -36,14 +34,6 @@ fn parse_csv(text: &str) -> (Vec<String>, Vec<BTreeMap<String, f64>>) {
         })
         .collect();
     (header, rows)
-}
-
-/// |actual − expected| ≤ half a unit in the ninth significant digit (+1e-13 relative).
-#[track_caller]
-fn sig9(actual: f64, expected: f64, what: &str) {
-    let half_unit = if expected == 0.0 { 0.0 } else { 0.5 * 10f64.powi(expected.abs().log10().floor() as i32 - 8) };
-    let tol = half_unit * (1.0 + 1e-9) + 1e-13 * expected.abs() + 1e-300;
-    assert!((actual - expected).abs() <= tol, "{what}: CLI {actual}, SPEC {expected}, |diff| {:.3e} > {tol:.3e}", (actual - expected).abs());
 }
 
 const ATMOSPHERE_HEADER: [&str; 10] = ["h_m", "H_m", "T_K", "P_Pa", "rho_kgm3", "a_mps", "delta", "theta", "sigma", "g_invsq_mps2"];

@@ -4,7 +4,9 @@
 //! not MCAP is an input error, and `--duration` obeys the scene's rules.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+mod common;
+use common::{assert_input_error, skyfleet};
 
 /// A folder holding a copy of the quickstart scene and its aircraft files.
 fn scene_copy(name: &str) -> PathBuf {
@@ -18,10 +20,6 @@ fn scene_copy(name: &str) -> PathBuf {
     dir
 }
 
-fn skyfleet(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).output().expect("skyfleet runs")
-}
-
 /// `skyfleet run` on the copied scene (0.1 s unless `extra` names a `--duration`).
 fn run(dir: &Path, extra: &[&str]) -> Output {
     let scene = dir.join("quickstart.toml");
@@ -31,16 +29,6 @@ fn run(dir: &Path, extra: &[&str]) -> Output {
     }
     args.extend(extra.iter().map(std::ffi::OsStr::new));
     skyfleet(&args)
-}
-
-/// Exit 2 with one line on stderr that contains every one of `words`.
-fn assert_input_error(output: &Output, words: &[&str]) {
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "stderr: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
-    for word in words {
-        assert!(stderr.contains(word), "{word:?} not in: {stderr}");
-    }
 }
 
 fn path_arg(path: &Path) -> &str {

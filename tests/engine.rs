@@ -1,26 +1,20 @@
 //! The fleet engine (bevy_ecs schedule, fused RK4, events) against known solutions, the
 //! SPEC_NOTES §8 invariants I1, I4, I5, I7, I11, determinism and fault isolation.
 
-use std::path::Path;
+
 
 use bevy_ecs::prelude::*;
 use skyfleet::integrator::{Integrator, step_with};
 use skyfleet::model::airspeed::SpeedSpec;
 use skyfleet::model::environment::G0_MPS2;
-use skyfleet::model::{AircraftDefinition, Controls, FlightModel, State};
+use skyfleet::model::{Controls, FlightModel, State};
 use skyfleet::plain_loop::dispersed_cruise;
 use skyfleet::step::FlightStatus;
 use skyfleet::systems::{EventKind, Fleet, FleetConfig, FleetError, FleetPlugin, FlightSet, FlightState};
 use skyfleet::trim::newton::{NewtonSettings, NewtonStop, solve};
 use skyfleet::trim::{TrimRequest, closed_form_level_trim, trim};
-
-fn transport_definition() -> AircraftDefinition {
-    AircraftDefinition::from_file(Path::new("scenes/aircraft/transport.toml")).expect("shipped aircraft loads")
-}
-
-fn transport() -> FlightModel {
-    FlightModel::new(&transport_definition()).expect("valid model")
-}
+mod common;
+use common::{transport, transport_definition};
 
 /// The §6 trim: h = 5000 m geometric, M 0.6.
 fn cruise_trim(model: &FlightModel) -> (State, Controls) {

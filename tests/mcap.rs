@@ -12,25 +12,19 @@ use std::time::{Duration, Instant};
 use mcap::read::{MessageStream, Summary};
 use prost_reflect::{DescriptorPool, DynamicMessage, MessageDescriptor, ReflectMessage, Value};
 use skyfleet::model::airspeed::SpeedSpec;
-use skyfleet::model::{AircraftDefinition, FlightModel};
 use skyfleet::record::inspect::inspect_bytes;
 use skyfleet::record::recover::recover;
 use skyfleet::record::{self, RecordingConfig, RecordingPlan, RecordingSummary, epoch, topics};
 use skyfleet::systems::{Fleet, FleetConfig};
 
 mod common;
-use common::{assert_every_reader_accepts, assert_typescript_reader_accepts};
+use common::{assert_every_reader_accepts, assert_typescript_reader_accepts, transport};
 use skyfleet::trim::closed_form_level_trim;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("skyfleet-mcap-tests-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir.join(name)
-}
-
-fn transport() -> FlightModel {
-    let definition = AircraftDefinition::from_file(Path::new("scenes/aircraft/transport.toml")).expect("aircraft loads");
-    FlightModel::new(&definition).expect("valid model")
 }
 
 /// A trimmed fleet of `count` aircraft 1 km apart, the last `descending` low and diving.

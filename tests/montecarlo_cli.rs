@@ -14,31 +14,18 @@ use skyfleet::model::airspeed::{self, SpeedSpec};
 use skyfleet::model::environment;
 
 mod common;
-use common::{assert_every_reader_accepts, assert_typescript_reader_accepts};
+use common::{assert_every_reader_accepts, assert_typescript_reader_accepts, out_dir, skyfleet_ok};
 
 const SAMPLES: usize = 24;
 
-fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("skyfleet-mc-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-/// Runs the CLI; returns its stdout, failing the test with stderr if it fails.
-fn skyfleet(args: &[&str]) -> String {
-    let output = Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).output().expect("runs");
-    assert!(output.status.success(), "skyfleet {args:?}: {}", String::from_utf8_lossy(&output.stderr));
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
 /// Flies `scenes/studies/{study}.toml` with [`SAMPLES`] samples into a fresh folder.
 fn fly(study: &str, extra: &[&str]) -> PathBuf {
-    let out = out_dir(&format!("{study}{}", extra.join("").replace('/', "of")));
+    let out = out_dir("mc-cli", &format!("{study}{}", extra.join("").replace('/', "of")));
     let scene = format!("scenes/studies/{study}.toml");
     let samples = SAMPLES.to_string();
     let mut args = vec!["montecarlo", scene.as_str(), "--samples", samples.as_str(), "--threads", "2", "--out", out.to_str().unwrap()];
     args.extend_from_slice(extra);
-    let stdout = skyfleet(&args);
+    let stdout = skyfleet_ok(&args);
     if extra.is_empty() {
         assert!(stdout.contains(&format!("{SAMPLES} samples ({SAMPLES} flown)")), "{stdout}");
     }
@@ -165,8 +152,8 @@ fn two_shards_merged_from_the_command_line_equal_one_run() {
     let whole = fly("climb_10km_mc", &["--no-record", "--quiet"]);
     let first = fly("climb_10km_mc", &["--shard", "0/2", "--no-plots", "--no-record", "--quiet"]);
     let second = fly("climb_10km_mc", &["--shard", "1/2", "--no-plots", "--no-record", "--quiet"]);
-    let merged = out_dir("merged");
-    skyfleet(&["merge", first.to_str().unwrap(), second.to_str().unwrap(), "--out", merged.to_str().unwrap(), "--quiet"]);
+    let merged = out_dir("mc-cli", "merged");
+    skyfleet_ok(&["merge", first.to_str().unwrap(), second.to_str().unwrap(), "--out", merged.to_str().unwrap(), "--quiet"]);
     let files = ["outcomes.csv", "summary.json", "fan.json", "plots/fan_altitude.svg", "plots/fan_airspeed.png", "plots/hist_fuel_used_kg.svg"];
     for file in files {
         let (one, two) = (std::fs::read(whole.join(file)).unwrap(), std::fs::read(merged.join(file)).unwrap());
@@ -191,7 +178,7 @@ fn the_throughput_yardstick_flies_the_climb_studys_nominal_flight() {
     };
     assert_eq!(section("scenes/studies/climb_10km_fleet.toml"), section("scenes/studies/climb_10km_mc.toml"));
     // `bench --scene` times the engine on that fleet, autopilots included.
-    let stdout = skyfleet(&["bench", "--scene", "scenes/studies/climb_10km_fleet.toml", "--steps", "20", "--threads", "2", "--json"]);
+    let stdout = skyfleet_ok(&["bench", "--scene", "scenes/studies/climb_10km_fleet.toml", "--steps", "20", "--threads", "2", "--json"]);
     let report: serde_json::Value = serde_json::from_str(&stdout).expect("one JSON object");
     assert_eq!((report["aircraft"].as_u64(), report["steps"].as_u64(), report["threads"].as_u64()), (Some(10_000), Some(20), Some(2)));
     assert_eq!((report["integrator"].as_str(), report["dt_s"].as_f64()), (Some("rk4"), Some(0.01)));
@@ -201,7 +188,7 @@ fn the_throughput_yardstick_flies_the_climb_studys_nominal_flight() {
     // as a speed); `--no-baseline` leaves it out.
     let plain = report["plain_aircraft_steps_per_s"].as_f64().expect("a plain-loop rate");
     assert!(plain > 0.0 && (report["ecs_over_plain"].as_f64().unwrap() - rate / plain).abs() < 1e-12, "{report}");
-    let alone = skyfleet(&["bench", "--scene", "scenes/studies/climb_10km_fleet.toml", "--steps", "2", "--no-baseline", "--json"]);
+    let alone = skyfleet_ok(&["bench", "--scene", "scenes/studies/climb_10km_fleet.toml", "--steps", "2", "--no-baseline", "--json"]);
     assert!(serde_json::from_str::<serde_json::Value>(&alone).unwrap()["plain_aircraft_steps_per_s"].is_null(), "{alone}");
     // The scene brings its own aircraft and step: the open-loop bench's options conflict.
     let output = Command::new(env!("CARGO_BIN_EXE_skyfleet"))
@@ -215,7 +202,7 @@ fn the_throughput_yardstick_flies_the_climb_studys_nominal_flight() {
 fn an_interrupted_study_finishes_its_recording_and_writes_no_outcomes() {
     use skyfleet::record::inspect::inspect_bytes;
     use std::time::{Duration, Instant};
-    let out = out_dir("interrupted");
+    let out = out_dir("mc-cli", "interrupted");
     let mut child = Command::new(env!("CARGO_BIN_EXE_skyfleet"))
         .args(["montecarlo", "scenes/studies/climb_10km_mc.toml", "--samples", "2000", "--threads", "2", "--quiet", "--out"])
         .arg(&out)
@@ -253,14 +240,14 @@ fn check_validates_the_monte_carlo_section_of_a_study() {
     let studies = ["climb_10km_mc", "glide_drag_mc", "turn_timing_mc"].map(|s| format!("scenes/studies/{s}.toml"));
     let mut args = vec!["check"];
     args.extend(studies.iter().map(String::as_str));
-    let stdout = skyfleet(&args);
+    let stdout = skyfleet_ok(&args);
     assert_eq!(stdout.lines().filter(|line| line.contains(": ok (") && line.contains("; study: ")).count(), 3, "{stdout}");
     assert!(stdout.contains("climb_10km_mc.toml: ok (1 groups, 1 aircraft, 30000 steps of 0.01 s; study: 10000 samples, 4 dispersions)"), "{stdout}");
     // A misspelt dispersion path is found by check, with its position, before any flying.
     let aircraft = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/bizjet.toml");
     let text = std::fs::read_to_string("scenes/studies/climb_10km_mc.toml").unwrap();
     let bad = text.replace("../aircraft/bizjet.toml", aircraft).replace("\"aircraft.bizjet.mass_kg\"", "\"aircraft.bizjet.mass_kgg\"");
-    let folder = out_dir("check");
+    let folder = out_dir("mc-cli", "check");
     std::fs::create_dir_all(&folder).unwrap();
     let path = folder.join("bad_study.toml");
     std::fs::write(&path, &bad).unwrap();
@@ -275,7 +262,7 @@ fn check_validates_the_monte_carlo_section_of_a_study() {
 #[test]
 fn a_study_in_a_log_reports_progress_every_tenth_with_an_eta() {
     let run = |quiet: bool| {
-        let out = out_dir(&format!("progress{quiet}"));
+        let out = out_dir("mc-cli", &format!("progress{quiet}"));
         let mut command = Command::new(env!("CARGO_BIN_EXE_skyfleet"));
         command.args(["montecarlo", "scenes/studies/turn_timing_mc.toml", "--samples", "24", "--no-plots", "--no-record", "--out"]).arg(&out);
         if quiet {

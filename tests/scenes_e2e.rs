@@ -1,25 +1,21 @@
 //! End-to-end: the `skyfleet` binary on every shipped scene, asserting physical outcomes.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use skyfleet::model::airspeed::{self, SpeedSpec};
 use skyfleet::model::environment::{self, G0_MPS2};
-use skyfleet::model::{AircraftDefinition, FlightModel, State};
+use skyfleet::model::State;
 use skyfleet::trim::newton::{NewtonSettings, NewtonStop, solve};
 use skyfleet::trim::TrimRequest;
+mod common;
+use common::{out_dir, transport};
 
 const SCENES: [&str; 8] = ["quickstart", "doublet", "phugoid", "level_turn", "climb_10km", "glide", "aileron_roll", "fleet_100k"];
 
-fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("skyfleet-e2e-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
 /// Runs a scene; returns (report JSON, trace rows as (t, column name → value)).
 fn run_scene(name: &str, extra: &[&str]) -> (serde_json::Value, Vec<Vec<(String, f64)>>) {
-    let dir = out_dir(name);
+    let dir = out_dir("e2e", name);
     let report = dir.join("report.json");
     let trace = dir.join("trace.csv");
     let output = Command::new(env!("CARGO_BIN_EXE_skyfleet"))
@@ -66,10 +62,6 @@ fn crossings(series: &[(f64, f64)], level: f64, from_s: f64) -> Vec<f64> {
 /// Mean period from successive zero crossings (two per period).
 fn mean_period(times: &[f64]) -> f64 {
     2.0 * (times[times.len() - 1] - times[0]) / (times.len() - 1) as f64
-}
-
-fn transport() -> FlightModel {
-    FlightModel::new(&AircraftDefinition::from_file(Path::new("scenes/aircraft/transport.toml")).unwrap()).unwrap()
 }
 
 #[test]
@@ -216,7 +208,7 @@ fn hundred_thousand_aircraft_fly_without_events() {
 
 #[test]
 fn quickstart_writes_its_recording() {
-    let dir = out_dir("quickstart-mcap");
+    let dir = out_dir("e2e", "quickstart-mcap");
     let file = dir.join("quickstart.mcap");
     let output = Command::new(env!("CARGO_BIN_EXE_skyfleet"))
         .args(["run", "scenes/quickstart.toml", "--quiet", "--duration", "5", "--out"])

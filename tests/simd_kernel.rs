@@ -5,15 +5,12 @@
 use skyfleet::integrator::Integrator;
 use skyfleet::maths::lanes::InstructionSet;
 use skyfleet::model::airspeed::SpeedSpec;
-use skyfleet::model::{AircraftDefinition, Controls, FlightModel, State};
+use skyfleet::model::{Controls, FlightModel, State};
 use skyfleet::plain_loop::dispersed_cruise;
 use skyfleet::step::{self, FlightStatus, Health, Lane};
 use skyfleet::trim::closed_form_level_trim;
-
-fn transport() -> FlightModel {
-    let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/transport.toml"));
-    FlightModel::new(&AircraftDefinition::from_file(path).expect("shipped aircraft loads")).expect("valid aircraft")
-}
+mod common;
+use common::{transport};
 
 /// 45 aircraft (not a multiple of the 8 lanes): a dispersed cruise, plus one in the
 /// stratosphere, one with a heading far beyond the trigonometric reduction, one with a NaN

@@ -17,28 +17,8 @@ use skyfleet::model::airspeed::{self, SpeedSpec};
 use skyfleet::model::environment::{self as env, GravityModel, TropopausePressure};
 use skyfleet::model::propulsion::{self, EngineDefinition, ThrustModel};
 use skyfleet::model::thrust_lapse::{self, LapseVariant};
-
-/// |actual − expected| ≤ half a unit in the `digits`-th significant digit of `expected`.
-#[track_caller]
-fn sig(actual: f64, expected: f64, digits: i32, what: &str) {
-    let half_unit = if expected == 0.0 {
-        0.0
-    } else {
-        0.5 * 10f64.powi(expected.abs().log10().floor() as i32 - digits + 1)
-    };
-    let tol = half_unit * (1.0 + 1e-9) + 1e-13 * expected.abs() + 1e-300;
-    assert!(
-        (actual - expected).abs() <= tol,
-        "{what}: model {actual:.15e}, SPEC {expected:.12e}, |diff| {:.3e} > tol {tol:.3e}",
-        (actual - expected).abs()
-    );
-}
-
-/// Nine significant figures, the precision of the §5 tables.
-#[track_caller]
-fn sig9(actual: f64, expected: f64, what: &str) {
-    sig(actual, expected, 9, what);
-}
+mod common;
+use common::{sig, sig9};
 
 /// Relative tolerance.
 #[track_caller]

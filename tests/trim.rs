@@ -1,28 +1,17 @@
 //! Trim: SPEC_NOTES §6 oracles, closed form against Newton, the failure reasons, and a
 //! grid over both shipped aircraft.
 
-use std::path::PathBuf;
+
 
 use skyfleet::model::aircraft::DragLift;
 use skyfleet::model::airspeed::SpeedSpec;
 use skyfleet::model::environment::{self, GravityModel};
 use skyfleet::model::propulsion::ThrustModel;
 use skyfleet::model::thrust_lapse::LapseVariant;
-use skyfleet::model::{AircraftDefinition, FlightModel};
+use skyfleet::model::FlightModel;
 use skyfleet::trim::{self, Manoeuvre, TrimError, TrimPoint, TrimRequest};
-
-fn aircraft(name: &str) -> AircraftDefinition {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/aircraft/{name}.toml"));
-    AircraftDefinition::from_file(&path).expect("shipped aircraft loads")
-}
-
-fn model_of(definition: &AircraftDefinition) -> FlightModel {
-    FlightModel::new(definition).expect("valid aircraft")
-}
-
-fn transport() -> FlightModel {
-    model_of(&aircraft("transport"))
-}
+mod common;
+use common::{aircraft, model_of, transport};
 
 fn assert_rel(name: &str, actual: f64, expected: f64, tolerance: f64) {
     let error = ((actual - expected) / expected).abs();

@@ -1,0 +1,37 @@
+//! Running the `skyfleet` binary the tests were built with.
+
+use std::ffi::OsStr;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// Runs `skyfleet ARGS` and returns what it did.
+pub fn skyfleet<S: AsRef<OsStr>>(args: &[S]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).output().expect("skyfleet runs")
+}
+
+/// Runs `skyfleet ARGS`, which must succeed; returns its stdout.
+pub fn skyfleet_ok<S: AsRef<OsStr>>(args: &[S]) -> String {
+    let output = skyfleet(args);
+    let shown: Vec<_> = args.iter().map(|arg| arg.as_ref().to_string_lossy()).collect();
+    assert!(output.status.success(), "skyfleet {shown:?}: {}", String::from_utf8_lossy(&output.stderr));
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+/// A fresh, empty folder under the system's temporary folder, unique to this test process.
+pub fn out_dir(prefix: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("skyfleet-{prefix}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// A bad-input failure: exit 2 and one line on stderr that mentions every word.
+#[track_caller]
+pub fn assert_input_error(output: &Output, words: &[&str]) {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "stderr: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+    for word in words {
+        assert!(stderr.contains(word), "{word:?} not in: {stderr}");
+    }
+}
