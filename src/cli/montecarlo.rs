@@ -1,26 +1,26 @@
 //! `skyfleet montecarlo SCENE`: fly a study (or one shard of it) and write its outcome table,
-//! statistics, plots and the watch list's recording into one folder.
+//! statistics, plots and the watch list's recording into one folder. A shard (`--shard I/K`,
+//! or an array task's from its scheduler's environment, `montecarlo::shard_env`) is written
+//! atomically with its study's manifest (`montecarlo::shard_dir`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::CliError;
 use super::run::{EXIT_INTERRUPTED, Progress};
 use crate::record::interrupt::InterruptFlag;
 use crate::montecarlo::files::summary_table;
-use crate::montecarlo::{MonteCarloError, RunOptions, Shard, Study, plots};
+use crate::montecarlo::shard_dir::{Manifest, ShardWriter};
+use crate::montecarlo::shard_env::{self, ShardSource};
+use crate::montecarlo::{MonteCarloError, RunOptions, Study, plots};
 use crate::scene;
 
 #[derive(clap::Args, Debug)]
 pub struct MonteCarloArgs {
     /// The study scene (TOML with a [monte_carlo] section).
     scene: PathBuf,
-    /// Number of samples (overrides `[monte_carlo] samples`).
-    #[arg(long)]
-    samples: Option<u64>,
-    /// Master seed (overrides `[monte_carlo] seed`).
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Worker threads (overrides `[simulation] threads`).
+    #[command(flatten)]
+    overrides: StudyOverrides,
+    /// Worker threads (overrides `SLURM_CPUS_PER_TASK`, then `[simulation] threads`).
     #[arg(long)]
     threads: Option<usize>,
     /// Output folder: outcomes.csv, summary.json, plots/, watch.mcap.
@@ -29,6 +29,10 @@ pub struct MonteCarloArgs {
     /// Fly only part I of K (e.g. 0/2); combine the parts with `skyfleet merge`.
     #[arg(long)]
     shard: Option<String>,
+    /// Number of shards K of an array task whose index comes from its scheduler
+    /// (JOB_COMPLETION_INDEX, AWS_BATCH_JOB_ARRAY_INDEX; Slurm's arrays state K themselves).
+    #[arg(long, conflicts_with = "shard")]
+    shards: Option<u64>,
     /// Do not draw plots.
     #[arg(long)]
     no_plots: bool,
@@ -40,19 +44,52 @@ pub struct MonteCarloArgs {
     quiet: bool,
 }
 
+/// A study's size and seed as the command line gives them (`montecarlo`, `slurm submit`).
+#[derive(clap::Args, Debug)]
+pub struct StudyOverrides {
+    /// Number of samples (overrides `[monte_carlo] samples`).
+    #[arg(long)]
+    pub samples: Option<u64>,
+    /// Master seed (overrides `[monte_carlo] seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+impl StudyOverrides {
+    /// Reads and checks a study scene with these overrides; errors are one line (exit 2).
+    pub fn load(&self, scene: &Path) -> Result<Study, CliError> {
+        let input = |message: String| CliError::input(message);
+        let loaded = scene::load(scene).map_err(|e| input(e.to_string()))?;
+        let mut study = Study::from_scene(loaded).map_err(|e| input(e.to_string()))?;
+        study.override_run(self.samples, self.seed).map_err(|e| input(e.to_string()))?;
+        Ok(study)
+    }
+}
+
 pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
-    let input = |e: MonteCarloError| CliError::input(e.to_string());
-    let loaded = scene::load(&args.scene).map_err(|e| CliError::input(e.to_string()))?;
-    let mut study = Study::from_scene(loaded).map_err(|e| CliError::input(e.to_string()))?;
-    study.override_run(args.samples, args.seed).map_err(input)?;
-    let threads = args.threads.unwrap_or(study.scene.file.simulation.threads);
+    let study = args.overrides.load(&args.scene)?;
+    let env = |name: &str| std::env::var(name).ok();
+    let threads = match args.threads {
+        Some(threads) => threads,
+        None => shard_env::slurm_cpus_per_task(&env).map_err(CliError::input)?.unwrap_or(study.scene.file.simulation.threads),
+    };
     if !(1..=256).contains(&threads) {
         return Err(CliError::input(format!("--threads {threads} is outside [1, 256]")));
     }
-    let shard = args.shard.as_deref().map(Shard::parse).transpose().map_err(CliError::input)?.unwrap_or(Shard::WHOLE);
-    std::fs::create_dir_all(&args.out).map_err(|e| CliError::input(format!("cannot create {}: {e}", args.out.display())))?;
-    let record = (!args.no_record && !study.section.watch.is_empty()).then(|| args.out.join("watch.mcap"));
+    let (shard, source) = shard_env::resolve(args.shard.as_deref(), args.shards, &env).map_err(CliError::input)?;
+    if shard.count > study.section.samples {
+        let what = if source == ShardSource::Flag { format!("--shard {shard}") } else { format!("shard {shard} of {}", source.describe()) };
+        return Err(CliError::input(format!("{what}: {} shards of {} samples would leave shards empty (at most {})", shard.count, study.section.samples, study.section.samples)));
+    }
+    // Before the shard's temporary folder exists: a task cancelled from then on says so.
     let interrupt = InterruptFlag::install().map_err(|e| CliError::input(format!("cannot install the signal handler: {e}")))?;
+    let writer = match shard.is_whole() {
+        true => None,
+        false => Some(ShardWriter::begin(&args.out, Manifest::new(&study, shard)).map_err(output_error)?),
+    };
+    let folder = writer.as_ref().map_or(args.out.clone(), |w| w.folder().to_path_buf());
+    std::fs::create_dir_all(&folder).map_err(|e| CliError::input(format!("cannot create {}: {e}", folder.display())))?;
+    let record = (!args.no_record && !study.section.watch.is_empty()).then(|| folder.join("watch.mcap"));
     let options = RunOptions { shard, record, interrupt: Some(interrupt), ..RunOptions::new(threads) };
     let range = shard.range(study.section.samples);
     let dt_s = study.scene.file.simulation.dt_s;
@@ -64,13 +101,17 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
         CliError { message: e.to_string(), exit_code }
     })?;
     let table = results.table();
-    let summary = table.write(&args.out, shard).map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?;
-    results.fan.write(&args.out).map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?;
+    let summary = table.write(&folder, shard).map_err(output_error)?;
+    results.fan.write(&folder).map_err(output_error)?;
     let mut plotted = 0;
     if !args.no_plots {
-        let folder = args.out.join("plots");
-        plotted += plots::histograms(&table, &folder).map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?.len();
-        plotted += plots::fans(&results.fan, &folder).map_err(|e| CliError { message: e.to_string(), exit_code: 1 })?.len();
+        let plots_folder = folder.join("plots");
+        plotted += plots::histograms(&table, &plots_folder).map_err(output_error)?.len();
+        plotted += plots::fans(&results.fan, &plots_folder).map_err(output_error)?.len();
+    }
+    let recording = results.recording.as_ref().map(|r| args.out.join(r.path.strip_prefix(&folder).unwrap_or(&r.path)));
+    if let Some(writer) = writer {
+        writer.commit().map_err(output_error)?;
     }
     if args.quiet {
         return Ok(());
@@ -81,7 +122,11 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
         "{}: {} samples{} ({} flown), {} steps, built in {:.2} s, flown in {:.2} s ({:.2} M aircraft-steps/s, {threads} threads)",
         study.scene.path.display(),
         range.end - range.start,
-        if shard.is_whole() { String::new() } else { format!(" of {} (shard {shard})", study.section.samples) },
+        match source {
+            ShardSource::Whole => String::new(),
+            ShardSource::Flag => format!(" of {} (shard {shard})", study.section.samples),
+            from => format!(" of {} (shard {shard} of {})", study.section.samples, from.describe()),
+        },
         timing.aircraft,
         timing.steps,
         timing.build_s,
@@ -96,9 +141,15 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     for (index, message) in &results.rejections {
         println!("  sample {index} not flown: {message}");
     }
-    println!("wrote {}/outcomes.csv, summary.json, fan.json and {plotted} plot files{}", args.out.display(), match &results.recording {
-        Some(r) => format!(", {} ({} bytes)", r.path.display(), r.bytes),
-        None => String::new(),
+    println!("wrote {}/outcomes.csv, summary.json, fan.json and {plotted} plot files{}", args.out.display(), match (&recording, &results.recording) {
+        (Some(path), Some(r)) => format!(", {} ({} bytes)", path.display(), r.bytes),
+        _ => String::new(),
     });
     Ok(())
+}
+
+/// A failure to write what was flown (exit 1), or a refused output folder (bad input, 2).
+fn output_error(error: MonteCarloError) -> CliError {
+    let exit_code = if matches!(error, MonteCarloError::Input(_)) { super::EXIT_INPUT_ERROR } else { 1 };
+    CliError { message: error.to_string(), exit_code }
 }

@@ -11,6 +11,10 @@
 //! - [`stats`]: count, mean, std, min, percentiles (type 7), max.
 //! - [`files`]: `outcomes.csv`, `summary.json`, merging shards.
 //! - [`fan`]: the trajectory fan's data, `fan.json`, merging shards' fans.
+//! - [`shard_dir`]: a shard's folder, written atomically with its study's manifest; the
+//!   checks `merge` makes on a set of them.
+//! - [`shard_env`]: the shard of an array task, from Slurm's, Kubernetes' or AWS Batch's
+//!   environment variables.
 //! - [`plots`]: histograms and trajectory fans (PNG and SVG).
 
 pub mod dispersion;
@@ -19,6 +23,8 @@ pub mod files;
 pub mod outcomes;
 pub mod paths;
 pub mod plots;
+pub mod shard_dir;
+pub mod shard_env;
 pub mod spec;
 pub mod stats;
 pub mod study;
