@@ -1,9 +1,15 @@
 //! `skyfleet merge DIR... --out DIR`: the shards of one study combined into the outcome
 //! table, statistics and trajectory fan a single run gives (byte for byte), with the plots.
+//! Shard folders with manifests must be one study's, each shard once, none missing
+//! (`montecarlo::shard_dir::check_set`); the merged files never replace the shards' own.
+//! When one shard holds the watch list's recording, it is copied beside the merged files.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::CliError;
+use super::outputs::{self, Output};
+use crate::montecarlo::shard_dir::{self, WATCH_FILE};
+use crate::record;
 use crate::montecarlo::files::{OutcomeTable, summary_table};
 use crate::montecarlo::fan::{FAN_FILE, Fan};
 use crate::montecarlo::{MonteCarloError, Shard, plots};
@@ -27,6 +33,8 @@ pub struct MergeArgs {
 pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     let input = |e: MonteCarloError| CliError::input(e.to_string());
     let output = |e: MonteCarloError| CliError { message: e.to_string(), exit_code: 1 };
+    shard_dir::check_set(&args.folders).map_err(input)?;
+    check_outputs(&args.folders, &args.out)?;
     let parts = args.folders.iter().map(|folder| OutcomeTable::read(folder)).collect::<Result<Vec<_>, _>>().map_err(input)?;
     let merged = OutcomeTable::merge(parts).map_err(input)?;
     let fans = args.folders.iter().map(|folder| Fan::read(folder)).collect::<Result<Option<Vec<_>>, _>>().map_err(input)?;
@@ -42,12 +50,42 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
             plots::fans(fan, &folder).map_err(output)?;
         }
     }
+    let recordings = shard_dir::watch_recordings(&args.folders);
+    if let [folder] = recordings.as_slice() {
+        copy_recording(folder, &args.out)?;
+    }
     if !args.quiet {
         print!("{}", summary_table(&summary));
         println!("merged {} folders, {} samples into {}", args.folders.len(), merged.rows.len(), args.out.display());
         if fan.is_none() {
             println!("  no trajectory fan: a folder has no {FAN_FILE}");
         }
+        match recordings.as_slice() {
+            [] => {}
+            [folder] => println!("  {WATCH_FILE}: the watch list's recording, copied from {}", folder.display()),
+            several => println!("  {WATCH_FILE}: the watch list is recorded in {} shards, each in its folder's {WATCH_FILE}", several.len()),
+        }
+    }
+    Ok(())
+}
+
+/// The files merge writes (the watch recording with the files beside it).
+const MERGED_FILES: [(&str, bool); 4] = [("outcomes.csv", false), ("summary.json", false), (FAN_FILE, false), (WATCH_FILE, true)];
+
+/// Refuses an `--out` whose merged files would replace a shard's own files.
+fn check_outputs(folders: &[PathBuf], out: &Path) -> Result<(), CliError> {
+    let inputs: Vec<PathBuf> = folders.iter().flat_map(|folder| MERGED_FILES.map(|(name, _)| folder.join(name))).collect();
+    let paths = MERGED_FILES.map(|(name, recording)| (out.join(name), recording));
+    let outputs: Vec<Output<'_>> = paths.iter().map(|(path, recording)| Output { flag: "--out", path, recording: *recording }).collect();
+    outputs::check(&inputs, &outputs, false)
+}
+
+/// Copies a shard's watch recording and the viewers' files beside it into `out`.
+fn copy_recording(folder: &Path, out: &Path) -> Result<(), CliError> {
+    let recording = folder.join(WATCH_FILE);
+    for from in std::iter::once(recording.clone()).chain(record::sibling_files(&recording)).filter(|p| p.is_file()) {
+        let to = out.join(from.file_name().expect("a file name"));
+        std::fs::copy(&from, &to).map_err(|e| CliError { message: format!("cannot copy {} to {}: {e}", from.display(), to.display()), exit_code: 1 })?;
     }
     Ok(())
 }
