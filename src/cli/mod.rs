@@ -13,6 +13,7 @@ mod outputs;
 mod record_demo;
 mod recover;
 mod run;
+mod slurm;
 mod table;
 mod trim;
 
@@ -60,6 +61,8 @@ enum Command {
     Montecarlo(montecarlo::MonteCarloArgs),
     /// Combine the outcome tables of study shards into the single-run files.
     Merge(merge::MergeArgs),
+    /// A Monte Carlo study on a Slurm cluster: submit, status, resubmit (docs/cluster.md).
+    Slurm(slurm::SlurmArgs),
     /// What a recording holds: topics, message counts, time range, events.
     Inspect(inspect::InspectArgs),
     /// A complete, valid recording from an interrupted one (up to its last flush).
@@ -81,6 +84,7 @@ pub fn main() -> i32 {
         Command::Linearize(args) => linearize::run(&args),
         Command::Montecarlo(args) => montecarlo::run(&args),
         Command::Merge(args) => merge::run(&args),
+        Command::Slurm(args) => slurm::run(&args),
         Command::Inspect(args) => inspect::run(&args),
         Command::Recover(args) => recover::run(&args),
         Command::RecordDemo(args) => record_demo::run(&args),
