@@ -56,13 +56,11 @@ impl Cluster {
     fn start() -> Cluster {
         let cluster = Cluster { dir: scratch("cluster") };
         let ports: Vec<String> = (0..2).map(|_| TcpListener::bind("127.0.0.1:0").unwrap()).collect::<Vec<_>>().iter().map(|l| l.local_addr().unwrap().port().to_string()).collect();
-        let output = Command::new("bash").arg("tests/slurm/start.sh").arg(&cluster.dir).args(&ports).output().expect("bash runs");
-        assert!(
-            output.status.success(),
-            "\n\n*** NO SLURM: this test needs a live single-node Slurm (root, and Debian's slurmctld slurmd slurm-client munge: `bash .ci/run` installs them) ***\n{}{}\n",
-            text(&output.stdout),
-            text(&output.stderr)
-        );
+        let (started, said) = match Command::new("bash").arg("tests/slurm/start.sh").arg(&cluster.dir).args(&ports).output() {
+            Ok(output) => (output.status.success(), text(&output.stdout) + &text(&output.stderr)),
+            Err(error) => (false, format!("cannot run bash: {error}")),
+        };
+        assert!(started, "\n\n*** NO SLURM: this test needs a live single-node Slurm (root, and Debian's slurmctld slurmd slurm-client munge: `bash .ci/run` installs them) ***\n{said}\n");
         cluster
     }
 
