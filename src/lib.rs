@@ -11,6 +11,8 @@
 //!   - [`record`]: MCAP recording (a `FleetPlugin`), layouts for Foxglove and Rerun.
 //!   - [`montecarlo`]: Monte Carlo studies (a `FleetPlugin` whose outcome trackers follow
 //!     the step pass), statistics, plots.
+//!   - [`analysis`]: trim, linearisation and atmosphere results as data, shared by the
+//!     commands and the Python bindings (`python/`).
 //!   - [`cli`]: the `skyfleet` commands.
 
 pub use skyfleet_model as model;
@@ -18,6 +20,7 @@ pub use skyfleet_model::{integrator, linear, maths, pilot, scene, step, trim};
 pub use skyfleet_systems as systems;
 pub use skyfleet_systems::plain_loop;
 
+pub mod analysis;
 pub mod cli;
 pub mod montecarlo;
 pub mod record;

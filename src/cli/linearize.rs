@@ -3,13 +3,10 @@
 //!
 //! Exit codes as `skyfleet trim` (2 bad input, 3 no equilibrium).
 
-use nalgebra::DMatrix;
-use serde_json::{Map, Value, json};
-
 use super::CliError;
-use super::trim::{ConditionArgs, trim_json, trim_text};
-use crate::linear::{self, INTERFACE_NAMES, LinearModel, Mode, OUTPUT_NAMES, StateSpace};
-use crate::model::state::{CONTROL_NAMES, STATE_NAMES};
+use super::trim::{ConditionArgs, trim_text};
+use crate::analysis::linearize::{Linearized, Named};
+use crate::linear::Mode;
 
 /// Text layout of the matrices.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -30,36 +27,6 @@ pub struct LinearizeArgs {
     json: bool,
     #[arg(long, value_enum, default_value_t = MatrixFormat::Table)]
     format: MatrixFormat,
-}
-
-/// One named matrix: rows and columns labelled.
-struct Named<'a> {
-    name: &'static str,
-    rows: Vec<&'static str>,
-    columns: Vec<&'static str>,
-    values: &'a DMatrix<f64>,
-}
-
-fn named_matrices<'a>(linear: &'a LinearModel, lon: &'a StateSpace, lat: &'a StateSpace) -> Vec<Named<'a>> {
-    let (x, u, v, y) = (STATE_NAMES.to_vec(), CONTROL_NAMES.to_vec(), INTERFACE_NAMES.to_vec(), OUTPUT_NAMES.to_vec());
-    vec![
-        Named { name: "A_prime", rows: x.clone(), columns: x.clone(), values: &linear.a_prime },
-        Named { name: "B_prime", rows: x.clone(), columns: u.clone(), values: &linear.b_prime },
-        Named { name: "A_lon", rows: lon.states.clone(), columns: lon.states.clone(), values: &lon.a },
-        Named { name: "B_lon", rows: lon.states.clone(), columns: lon.inputs.clone(), values: &lon.b },
-        Named { name: "A_lat", rows: lat.states.clone(), columns: lat.states.clone(), values: &lat.a },
-        Named { name: "B_lat", rows: lat.states.clone(), columns: lat.inputs.clone(), values: &lat.b },
-        Named { name: "A", rows: x.clone(), columns: x.clone(), values: &linear.a },
-        Named { name: "B", rows: x.clone(), columns: v.clone(), values: &linear.b },
-        Named { name: "C", rows: y.clone(), columns: x.clone(), values: &linear.c },
-        Named { name: "D", rows: y, columns: u.clone(), values: &linear.d },
-        Named { name: "E", rows: v.clone(), columns: x, values: &linear.e },
-        Named { name: "F", rows: v, columns: u, values: &linear.f },
-    ]
-}
-
-fn matrix_rows(values: &DMatrix<f64>) -> Vec<Vec<f64>> {
-    (0..values.nrows()).map(|i| values.row(i).iter().copied().collect()).collect()
 }
 
 fn matrix_table(matrix: &Named) -> String {
@@ -145,69 +112,23 @@ fn mode_csv(systems: &[(&str, Vec<Mode>)]) -> String {
     out
 }
 
-fn mode_json(mode: &Mode, states: &[&str]) -> Value {
-    let vector: Map<String, Value> =
-        states.iter().zip(&mode.eigenvector).map(|(s, c)| (s.to_string(), json!([c.re, c.im]))).collect();
-    json!({
-        "name": mode.name,
-        "eigenvalue": [mode.eigenvalue.re, mode.eigenvalue.im],
-        "is_pair": mode.is_pair,
-        "natural_frequency_radps": mode.natural_frequency_radps,
-        "damping_ratio": mode.damping_ratio,
-        "period_s": mode.period_s,
-        "time_constant_s": mode.time_constant_s,
-        "time_to_half_s": mode.time_to_half_s,
-        "time_to_double_s": mode.time_to_double_s,
-        "dominant_state": mode.dominant_state,
-        "eigenvector": vector,
-    })
-}
-
-fn eigenvalues_json(space: &StateSpace) -> Value {
-    json!(linear::eigenvalues(&space.a).iter().map(|l| [l.re, l.im]).collect::<Vec<_>>())
-}
-
 pub fn run(args: &LinearizeArgs) -> Result<(), CliError> {
-    let (definition, model, point) = args.condition.solve()?;
-    let linear = linear::linearize(&model, &point);
-    let (full, lon, lat) = (linear.full(), linear.longitudinal(), linear.lateral());
-    let speed = point.true_airspeed_mps;
-    let systems = [
-        ("longitudinal", linear::modes(&lon, speed)),
-        ("lateral", linear::modes(&lat, speed)),
-        ("full", linear::modes(&full, speed)),
-    ];
-    let matrices = named_matrices(&linear, &lon, &lat);
+    let trimmed = args.condition.solve()?;
+    let linearized = Linearized::new(&trimmed);
     if args.json {
-        let matrix_values: Map<String, Value> = matrices
-            .iter()
-            .map(|m| (m.name.to_string(), json!({"rows": m.rows, "columns": m.columns, "values": matrix_rows(m.values)})))
-            .collect();
-        let modes: Map<String, Value> = systems
-            .iter()
-            .zip([&lon, &lat, &full])
-            .map(|((name, modes), space)| (name.to_string(), json!(modes.iter().map(|m| mode_json(m, &space.states)).collect::<Vec<_>>())))
-            .collect();
-        let out = json!({
-            "trim": trim_json(&definition.name, &point),
-            "states": STATE_NAMES, "inputs": CONTROL_NAMES, "interface": INTERFACE_NAMES, "outputs": OUTPUT_NAMES,
-            "matrices": matrix_values,
-            "eigenvalues": {"longitudinal": eigenvalues_json(&lon), "lateral": eigenvalues_json(&lat), "full": eigenvalues_json(&full)},
-            "modes": modes,
-        });
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        println!("{}", serde_json::to_string_pretty(&linearized.to_json(&trimmed)).unwrap_or_default());
         return Ok(());
     }
     let render = |m: &Named| if args.format == MatrixFormat::Csv { matrix_csv(m) } else { matrix_table(m) };
     if args.format == MatrixFormat::Table {
-        println!("{}", trim_text(&definition.name, &point));
+        println!("{}", trim_text(&trimmed.definition.name, &trimmed.point));
     }
-    for matrix in &matrices {
+    for matrix in &linearized.named_matrices() {
         println!("{}", render(matrix));
     }
     match args.format {
-        MatrixFormat::Table => print!("{}", mode_table(&systems)),
-        MatrixFormat::Csv => print!("{}", mode_csv(&systems)),
+        MatrixFormat::Table => print!("{}", mode_table(&linearized.systems)),
+        MatrixFormat::Csv => print!("{}", mode_csv(&linearized.systems)),
     }
     Ok(())
 }

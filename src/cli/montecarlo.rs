@@ -12,7 +12,6 @@ use crate::montecarlo::files::summary_table;
 use crate::montecarlo::shard_dir::{Manifest, ShardWriter};
 use crate::montecarlo::shard_env::{self, ShardSource};
 use crate::montecarlo::{MonteCarloError, RunOptions, Study, plots};
-use crate::scene;
 
 #[derive(clap::Args, Debug)]
 pub struct MonteCarloArgs {
@@ -58,11 +57,7 @@ pub struct StudyOverrides {
 impl StudyOverrides {
     /// Reads and checks a study scene with these overrides; errors are one line (exit 2).
     pub fn load(&self, scene: &Path) -> Result<Study, CliError> {
-        let input = |message: String| CliError::input(message);
-        let loaded = scene::load(scene).map_err(|e| input(e.to_string()))?;
-        let mut study = Study::from_scene(loaded).map_err(|e| input(e.to_string()))?;
-        study.override_run(self.samples, self.seed).map_err(|e| input(e.to_string()))?;
-        Ok(study)
+        crate::analysis::load_study(scene, self.samples, self.seed).map_err(CliError::input)
     }
 }
 
@@ -73,9 +68,7 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
         Some(threads) => threads,
         None => shard_env::slurm_cpus_per_task(&env).map_err(CliError::input)?.unwrap_or(study.scene.file.simulation.threads),
     };
-    if !(1..=256).contains(&threads) {
-        return Err(CliError::input(format!("--threads {threads} is outside [1, 256]")));
-    }
+    crate::analysis::check_threads("--threads", threads).map_err(CliError::input)?;
     let (shard, source) = shard_env::resolve(args.shard.as_deref(), args.shards, &env).map_err(CliError::input)?;
     if shard.count > study.section.samples {
         let what = if source == ShardSource::Flag { format!("--shard {shard}") } else { format!("shard {shard} of {}", source.describe()) };

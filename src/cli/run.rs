@@ -102,10 +102,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 fn apply_overrides(scene: &mut Scene, args: &RunArgs) -> Result<(), CliError> {
     let simulation = &mut scene.file.simulation;
     if let Some(threads) = args.threads {
-        if !(1..=256).contains(&threads) {
-            return Err(CliError::input(format!("--threads {threads} is outside [1, 256]")));
-        }
-        simulation.threads = threads;
+        simulation.threads = crate::analysis::check_threads("--threads", threads).map_err(CliError::input)?;
     }
     if let Some(duration) = args.duration {
         let steps = duration / simulation.dt_s;

@@ -8,13 +8,11 @@
 
 use std::path::PathBuf;
 
-use serde_json::{Map, Value, json};
-
 use super::CliError;
+use crate::analysis::AnalysisError;
+use crate::analysis::trim::{Condition, Trimmed, trim_fields, trim_json};
 use crate::model::airspeed::SpeedSpec;
-use crate::model::state::{CONTROL_NAMES, STATE_NAMES};
-use crate::model::{AircraftDefinition, FlightModel, environment};
-use crate::trim::{self, Manoeuvre, TrimError, TrimPoint, TrimRequest};
+use crate::trim::TrimPoint;
 
 /// Exit code when no equilibrium exists for a well-formed request.
 pub const EXIT_NO_EQUILIBRIUM: i32 = 3;
@@ -87,91 +85,32 @@ impl SpeedArgs {
 }
 
 impl ConditionArgs {
-    /// The trim request, degrees converted to radians here.
-    fn request(&self) -> TrimRequest {
-        let altitude_m =
-            if self.geopotential { environment::geometric_from_geopotential_m(self.altitude) } else { self.altitude };
-        let manoeuvre = match (self.bank, self.turn_rate) {
-            (Some(bank_deg), _) => Manoeuvre::Bank(bank_deg.to_radians()),
-            (None, Some(rate_degps)) => Manoeuvre::TurnRate(rate_degps.to_radians()),
-            (None, None) => Manoeuvre::Straight,
-        };
-        TrimRequest {
-            altitude_m,
+    /// The flight condition as given.
+    fn condition(&self) -> Condition {
+        Condition {
+            aircraft: self.aircraft.clone(),
+            altitude_m: self.altitude,
+            geopotential: self.geopotential,
             speed: self.speed.spec(),
-            flight_path_rad: self.gamma.to_radians(),
-            manoeuvre,
-            flap_rad: self.flap.to_radians(),
-            heading_rad: 0.0,
+            flight_path_deg: self.gamma,
+            bank_deg: self.bank,
+            turn_rate_degps: self.turn_rate,
+            flap_deg: self.flap,
         }
     }
 
     /// Loads the aircraft and trims it; errors carry the exit code.
-    pub fn solve(&self) -> Result<(AircraftDefinition, FlightModel, TrimPoint), CliError> {
-        let definition = AircraftDefinition::from_file(&self.aircraft).map_err(|e| CliError::input(e.to_string()))?;
-        let model = FlightModel::new(&definition).map_err(|e| CliError::input(e.to_string()))?;
-        let point = trim::trim(&model, &self.request()).map_err(trim_error)?;
-        Ok((definition, model, point))
+    pub fn solve(&self) -> Result<Trimmed, CliError> {
+        self.condition().solve().map_err(analysis_error)
     }
 }
 
-/// Malformed requests are input errors (2); everything else means no equilibrium (3).
-fn trim_error(error: TrimError) -> CliError {
+/// Input errors exit with 2, no equilibrium with 3.
+fn analysis_error(error: AnalysisError) -> CliError {
     match error {
-        TrimError::InvalidRequest { .. } => CliError::input(error.to_string()),
-        other => CliError { message: other.to_string(), exit_code: EXIT_NO_EQUILIBRIUM },
+        AnalysisError::Input(message) => CliError::input(message),
+        AnalysisError::NoEquilibrium(message) => CliError { message, exit_code: EXIT_NO_EQUILIBRIUM },
     }
-}
-
-/// The trim's scalar results, in print order, with SI names.
-pub fn trim_fields(point: &TrimPoint) -> Vec<(&'static str, f64)> {
-    vec![
-        ("altitude_m", point.state.altitude_m),
-        ("true_airspeed_mps", point.true_airspeed_mps),
-        ("equivalent_airspeed_mps", point.equivalent_airspeed_mps),
-        ("calibrated_airspeed_mps", point.calibrated_airspeed_mps),
-        ("mach", point.mach),
-        ("dynamic_pressure_pa", point.dynamic_pressure_pa),
-        ("flight_path_rad", point.state.flight_path_rad),
-        ("bank_rad", point.state.bank_rad),
-        ("alpha_rad", point.alpha_rad),
-        ("tail_rad", point.tail_rad),
-        ("flap_rad", point.controls.flap_rad),
-        ("pitch_rate_radps", point.state.pitch_rate_radps),
-        ("turn_rate_radps", point.turn_rate_radps),
-        ("climb_rate_mps", point.climb_rate_mps),
-        ("fuel_input", point.fuel_input),
-        ("omega", point.omega),
-        ("shaft_speed_rpm", point.shaft_speed_rpm),
-        ("fuel_flow_kgps", point.fuel_flow_kgps),
-        ("thrust_n", point.thrust_n),
-        ("drag_n", point.drag_n),
-        ("lift_n", point.lift_n),
-        ("weight_n", point.weight_n),
-        ("load_factor", point.load_factor),
-        ("lift_coefficient", point.lift_coefficient),
-        ("drag_coefficient", point.drag_coefficient),
-        ("wing_lift_coefficient", point.wing_lift_coefficient),
-        ("tail_lift_coefficient", point.tail_lift_coefficient),
-        ("residual_norm", point.residual_norm),
-    ]
-}
-
-fn named(names: &[&str], values: &[f64]) -> Value {
-    Value::Object(names.iter().zip(values).map(|(n, v)| (n.to_string(), json!(v))).collect())
-}
-
-/// The trim as a JSON object (scalars, iterations, state and controls by name).
-pub fn trim_json(aircraft: &str, point: &TrimPoint) -> Value {
-    let mut object = Map::new();
-    object.insert("aircraft".into(), json!(aircraft));
-    for (name, value) in trim_fields(point) {
-        object.insert(name.into(), json!(value));
-    }
-    object.insert("iterations".into(), json!(point.iterations));
-    object.insert("state".into(), named(&STATE_NAMES, &point.state.to_array()));
-    object.insert("controls".into(), named(&CONTROL_NAMES, &point.controls.to_array()));
-    Value::Object(object)
 }
 
 /// The trim as aligned `name value` lines.
@@ -184,7 +123,7 @@ pub fn trim_text(aircraft: &str, point: &TrimPoint) -> String {
 }
 
 pub fn run(args: &TrimArgs) -> Result<(), CliError> {
-    let (definition, _, point) = args.condition.solve()?;
+    let Trimmed { definition, point, .. } = args.condition.solve()?;
     if args.json {
         let text = serde_json::to_string_pretty(&trim_json(&definition.name, &point)).unwrap_or_default();
         println!("{text}");
