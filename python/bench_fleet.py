@@ -5,12 +5,17 @@
 """
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
-import skyfleet
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent
+# Run as a script, python/ would come first on the path and shadow the installed module
+# with its source folder python/skyfleet/ (which has no compiled part).
+sys.path = [entry for entry in sys.path if Path(entry or ".").resolve() != HERE]
 
-REPO = Path(__file__).resolve().parents[1]
+import skyfleet  # noqa: E402
 
 
 def main() -> None:
