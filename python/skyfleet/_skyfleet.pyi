@@ -20,10 +20,18 @@ class Fleet:
     """A scene's fleet in the engine, stepped from Python (the GIL released while it flies)."""
 
     @staticmethod
-    def from_scene(path: Union[str, os.PathLike[str]], threads: int = 1) -> "Fleet":
-        """The fleet of a scene file (groups, trims, dispersions, plans, autopilots) on `threads` worker threads."""
+    def from_scene(
+        path: Union[str, os.PathLike[str]], threads: int = 1, record: Optional[Union[str, os.PathLike[str]]] = None
+    ) -> "Fleet":
+        """The fleet of a scene file (groups, trims, dispersions, plans, autopilots) on `threads` worker threads;
+        with `record`, recorded to that MCAP file as `skyfleet run --out` does."""
     def step(self, n: int = 1) -> None:
-        """Flies n steps of dt_s."""
+        """Flies n steps of dt_s (GIL released; Ctrl-C stops between steps)."""
+    def finish_recording(self) -> Optional[Dict[str, Any]]:
+        """Finishes the recording: path, bytes, layout, blueprint; None when not recording."""
+    def __enter__(self) -> "Fleet": ...
+    def __exit__(self, kind: Any, value: Any, traceback: Any) -> bool:
+        """Finishes the recording."""
     def states(self) -> npt.NDArray[np.float64]:
         """(N, 11) states in id order, columns STATE_NAMES."""
     def statuses(self) -> List[str]:

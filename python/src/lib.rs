@@ -28,8 +28,9 @@ use skyfleet::model::state::{CONTROL_COUNT, CONTROL_NAMES, STATE_COUNT, STATE_NA
 use skyfleet::model::Controls;
 use skyfleet::montecarlo::study::status_name;
 use skyfleet::montecarlo::{RunOptions, Shard, plots};
+use skyfleet::record::{RecordingHandle, scene_recording};
 use skyfleet::scene;
-use skyfleet::systems::{Aircraft, ControlInputs, Fleet, spawn};
+use skyfleet::systems::{Aircraft, ControlInputs, Fleet};
 
 create_exception!(_skyfleet, SkyfleetError, PyException, "A skyfleet error: the command line's one-line message.");
 
@@ -155,6 +156,8 @@ fn atmosphere<'py>(
 #[pyclass(module = "skyfleet._skyfleet", name = "Fleet")]
 struct PyFleet {
     fleet: Fleet,
+    /// The MCAP recorder when `from_scene(record=…)`, until `finish_recording`.
+    recorder: Option<RecordingHandle>,
     scene_path: String,
     dt_s: f64,
     scene_steps: u64,
@@ -163,18 +166,25 @@ struct PyFleet {
 #[pymethods]
 impl PyFleet {
     /// The fleet of a scene file (its groups, trims, dispersions and autopilots), on
-    /// `threads` worker threads (in place of `[simulation] threads`).
+    /// `threads` worker threads (in place of `[simulation] threads`); with `record`, recorded
+    /// to that MCAP file as `skyfleet run --out` does, until `finish_recording()`.
     #[staticmethod]
-    #[pyo3(signature = (path, threads=1))]
-    fn from_scene(py: Python<'_>, path: PathBuf, threads: usize) -> PyResult<Self> {
+    #[pyo3(signature = (path, threads=1, record=None))]
+    fn from_scene(py: Python<'_>, path: PathBuf, threads: usize, record: Option<PathBuf>) -> PyResult<Self> {
         py.detach(|| {
             guarded(|| {
                 let mut scene = scene::load(&path).map_err(|e| e.to_string())?;
                 scene.file.simulation.threads = check_threads("threads", threads)?;
                 let groups = scene.groups().map_err(|e| e.to_string())?;
-                let fleet = spawn::scene_fleet(&scene, &groups, 0).map_err(|e| e.to_string())?;
+                let recording = record.map(|file| scene_recording::scene_recording(&scene, file)).transpose()?;
+                let mut fleet = scene_recording::scene_fleet(&scene, &groups, recording.as_ref())?;
+                let recorder = match &recording {
+                    Some(config) => Some(skyfleet::record::install(&mut fleet, config).map_err(|e| format!("recording: {e}"))?),
+                    None => None,
+                };
                 Ok(PyFleet {
                     fleet,
+                    recorder,
                     scene_path: scene.path.display().to_string(),
                     dt_s: scene.file.simulation.dt_s,
                     scene_steps: scene.steps(),
@@ -183,16 +193,48 @@ impl PyFleet {
         })
     }
 
-    /// Flies `n` steps of dt_s, with the GIL released.
+    /// Flies `n` steps of dt_s with the GIL released, taking it back every ~2 M
+    /// aircraft-steps to let Ctrl-C (KeyboardInterrupt) stop between steps.
     #[pyo3(signature = (n=1))]
     fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
-        let fleet = &mut self.fleet;
-        py.detach(|| {
-            guarded(|| {
-                fleet.run(n);
-                Ok(())
-            })
-        })
+        let between_checks = (2_000_000 / self.fleet.len().max(1) as u64).clamp(1, 100_000);
+        let mut left = n;
+        while left > 0 {
+            let steps = left.min(between_checks);
+            let fleet = &mut self.fleet;
+            py.detach(|| {
+                guarded(|| {
+                    fleet.run(steps);
+                    Ok(())
+                })
+            })?;
+            left -= steps;
+            py.check_signals()?;
+        }
+        Ok(())
+    }
+
+    /// Finishes the recording (`record=` of `from_scene`): a dict with `path`, `bytes`,
+    /// `layout` (Foxglove) and `blueprint` (Rerun); None when not recording.
+    fn finish_recording<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(recorder) = self.recorder.take() else { return Ok(None) };
+        let summary = py.detach(|| guarded(|| recorder.finish().map_err(|e| format!("recording: {e}"))))?;
+        let dict = PyDict::new(py);
+        dict.set_item("path", summary.path.display().to_string())?;
+        dict.set_item("bytes", summary.bytes)?;
+        dict.set_item("layout", summary.layout.display().to_string())?;
+        dict.set_item("blueprint", summary.blueprint.display().to_string())?;
+        Ok(Some(dict))
+    }
+
+    fn __enter__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    /// Leaving a `with` block finishes the recording.
+    fn __exit__(&mut self, py: Python<'_>, _kind: Py<PyAny>, _value: Py<PyAny>, _traceback: Py<PyAny>) -> PyResult<bool> {
+        self.finish_recording(py)?;
+        Ok(false)
     }
 
     /// Every aircraft's state, shape (N, 11), in id order and `STATE_NAMES` order.

@@ -122,3 +122,25 @@ def test_scene_errors_raise_the_cli_message(name):
 def test_bad_threads_are_refused():
     with pytest.raises(skyfleet.SkyfleetError, match=r"threads 0 is outside \[1, 256\]"):
         skyfleet.Fleet.from_scene(QUICKSTART, threads=0)
+
+
+def test_recording_equals_the_cli_recording_byte_for_byte(tmp_path, monkeypatch):
+    # Relative paths as the CLI is given them: the scene's path is in the file's metadata.
+    monkeypatch.chdir(REPO)
+    run_cli("run", "scenes/quickstart.toml", "--quiet", "--threads", 2, "--duration", 2, "--out", tmp_path / "cli.mcap")
+    with skyfleet.Fleet.from_scene("scenes/quickstart.toml", threads=2, record=tmp_path / "python.mcap") as fleet:
+        fleet.step(200)
+    assert fleet.finish_recording() is None  # finished when the with block ended
+    cli, python = (tmp_path / "cli.mcap").read_bytes(), (tmp_path / "python.mcap").read_bytes()
+    assert len(python) > 10_000 and python == cli
+    assert not (tmp_path / "python.mcap.part").exists()
+    inspected = run_cli("inspect", tmp_path / "python.mcap").stdout
+    assert "/fleet/state" in inspected
+
+
+def test_finish_recording_reports_the_files(tmp_path):
+    fleet = skyfleet.Fleet.from_scene(QUICKSTART, record=tmp_path / "run.mcap")
+    fleet.step(10)
+    summary = fleet.finish_recording()
+    assert summary["path"] == str(tmp_path / "run.mcap") and summary["bytes"] == (tmp_path / "run.mcap").stat().st_size
+    assert summary["layout"].endswith(".foxglove-layout.json") and summary["blueprint"].endswith(".rbl")

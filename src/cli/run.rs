@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use super::{CliError, outputs};
 use crate::montecarlo::Study;
-use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, snapshot::RecordingPlan};
+use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, scene_recording};
 use crate::scene::{self, GroupSetup, Scene};
-use crate::systems::{EventKind, Fleet, spawn};
+use crate::systems::{EventKind, Fleet};
 
 /// Exit code of a run ended by SIGINT/SIGTERM (its recording is still complete).
 pub const EXIT_INTERRUPTED: i32 = 130;
@@ -156,39 +156,12 @@ fn recording_path(scene: &Scene, args: &RunArgs) -> Option<PathBuf> {
 /// The recording the scene and the options ask for, if any.
 fn recording_config(scene: &Scene, args: &RunArgs) -> Result<Option<RecordingConfig>, CliError> {
     let Some(path) = recording_path(scene, args) else { return Ok(None) };
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(|e| CliError::input(format!("cannot create {}: {e}", parent.display())))?;
-    }
-    let output = &scene.file.output;
-    let mut config = RecordingConfig::new(path);
-    config.start_epoch_ns = scene.start_epoch_ns;
-    config.fleet_rate_hz = output.fleet_rate_hz;
-    config.watch_rate_hz = output.watch_rate_hz;
-    config.watch_list = output.watch.clone().unwrap_or_else(|| record::default_watch_list(scene.aircraft_count()));
-    config.origin_latitude_deg = output.origin_latitude_deg;
-    config.origin_longitude_deg = output.origin_longitude_deg;
-    let simulation = &scene.file.simulation;
-    config.metadata.insert("scene".into(), scene.path.display().to_string());
-    config.metadata.insert("seed".into(), simulation.seed.to_string());
-    config.metadata.insert("threads".into(), simulation.threads.to_string());
-    config.metadata.insert("dt_s".into(), simulation.dt_s.to_string());
-    config.metadata.insert("integrator".into(), format!("{:?}", simulation.integrator).to_lowercase());
-    let name = scene.path.file_name().map_or("scene.toml".into(), |n| n.to_string_lossy().into_owned());
-    config.attachments.push(record::Attachment { name, media_type: "application/toml".into(), data: scene.text.clone().into_bytes() });
-    Ok(Some(config))
+    scene_recording::scene_recording(scene, path).map(Some).map_err(CliError::input)
 }
 
-/// The fleet of the scene (`systems::spawn::scene_fleet`), observing as often as the
-/// recording needs.
+/// The fleet of the scene, observing as often as the recording needs.
 pub fn build_fleet(scene: &Scene, groups: &[GroupSetup], recording: Option<&RecordingConfig>) -> Result<Fleet, CliError> {
-    let simulation = &scene.file.simulation;
-    let observe_every = match recording {
-        Some(config) => RecordingPlan::new(simulation.dt_s, config.fleet_rate_hz, config.watch_rate_hz, config.flush_interval_s)
-            .map_err(|e| CliError::input(format!("[output]: {e}")))?
-            .observe_every(),
-        None => 0,
-    };
-    spawn::scene_fleet(scene, groups, observe_every).map_err(|e| CliError::input(e.to_string()))
+    scene_recording::scene_fleet(scene, groups, recording).map_err(CliError::input)
 }
 
 /// What flying did.

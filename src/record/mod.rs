@@ -34,6 +34,7 @@ pub mod interrupt;
 pub mod layout;
 pub mod recorder;
 pub mod recover;
+pub mod scene_recording;
 pub mod schema;
 pub mod snapshot;
 pub mod writer;
