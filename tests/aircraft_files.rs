@@ -214,3 +214,32 @@ fn shipped_files_load_and_give_a_finite_derivative() {
     }
     assert!(count >= 2, "expected transport.toml and bizjet.toml, found {count} files");
 }
+
+// #16 item 3: values no aircraft can fly with are rejected, with the physical bound stated.
+
+#[test]
+fn a_denormal_mass_is_rejected_by_its_wing_loading() {
+    let text = edited("mass_kg = 40000.0", "mass_kg = 5e-324");
+    assert_eq!(
+        rejected(&text),
+        "mass_kg: wing loading m/S = 0 kg/m² is outside [5, 2000] kg/m² (from gliders to fighters)"
+    );
+}
+
+#[test]
+fn a_tiny_roll_inertia_is_rejected_by_its_radius_of_gyration() {
+    let text = edited("roll_inertia_kgm2 = 0.7e6", "roll_inertia_kgm2 = 1e-6");
+    assert_eq!(
+        rejected(&text),
+        "roll_inertia_kgm2: radius of gyration √(J1/m) = 0.000005 m is outside [0.276, 13.8] m (0.01 to 0.5 of the wing span b = 27.6 m)"
+    );
+}
+
+#[test]
+fn a_pitch_inertia_of_a_point_mass_far_away_is_rejected() {
+    let text = edited("pitch_inertia_kgm2 = 2.0e6", "pitch_inertia_kgm2 = 1e10");
+    assert_eq!(
+        rejected(&text),
+        "pitch_inertia_kgm2: radius of gyration √(J2/m) = 500 m is outside [0.3, 30] m (0.02 to 2 of the wing-to-tail distance l = 15 m)"
+    );
+}

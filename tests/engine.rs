@@ -361,3 +361,21 @@ fn an_undeclared_order_between_conflicting_systems_is_an_error() {
     assert!(message.contains("writer_one") && message.contains("writer_two"), "{message}");
     assert!(error.to_string().starts_with("the fleet schedule with the probe: "), "{error}");
 }
+
+/// #16 item 3: a diverging aircraft freezes at a state that every recorded type (the fleet
+/// snapshot's float32 columns among them) holds as a finite number.
+#[test]
+fn a_state_beyond_float32_stops_the_aircraft_at_the_last_recordable_state() {
+    let model = transport();
+    let (mut state, controls) = cruise_trim(&model);
+    // Euler: γ1 grows by dt·p past float32's largest value, with every other value sane.
+    state.bank_rad = f64::from(f32::MAX);
+    state.roll_rate_radps = 1e37;
+    let before = state;
+    let mut health = skyfleet::step::Health::default();
+    let change = skyfleet::step::advance(&model, Integrator::Euler, 1.0, 0.0, &mut state, &controls, &mut health);
+    assert!(change.status_changed, "{health:?} {state:?}");
+    assert_eq!(health.status, FlightStatus::Diverged);
+    assert_eq!(state, before, "frozen at the last state every recorded type holds");
+    assert!(state.to_array().iter().all(|v| (*v as f32).is_finite()));
+}

@@ -329,12 +329,46 @@ impl AircraftDefinition {
         self.wing.validate("wing", wing_aspect_limit)?;
         self.tail.validate("tail", 20.0)?;
         self.validate_layout()?;
+        self.validate_mass_properties()?;
         Range::closed(0.0, 0.5, "").check("drag.zero_lift", self.drag.zero_lift)?;
         Range::closed(0.5, 10.0, "").check("drag.pi_e", self.drag.pi_e)?;
         Range::closed(0.7, 1.0, "").check("drag.korn_factor", self.drag.korn_factor)?;
         validate_engine(&self.engine)?;
         self.flap.validate("flap")?;
         self.aileron.validate("aileron")
+    }
+
+    /// Mass and inertias that an aircraft can have: the wing loading m/S_W of anything
+    /// from a glider to a fighter, and radii of gyration √(J/m) that are a fraction of the
+    /// aircraft's size (roll: of the wing span; pitch: of the wing-to-tail distance). Values
+    /// outside make the model's dynamics meaningless (a roll inertia of 10⁻⁶ kg·m² diverges
+    /// at the first aileron input).
+    fn validate_mass_properties(&self) -> Result<(), AircraftError> {
+        let wing_loading = self.mass_kg / self.wing.area_m2;
+        if !(5.0..=2000.0).contains(&wing_loading) {
+            let reason = format!("wing loading m/S = {} kg/m² is outside [5, 2000] kg/m² (from gliders to fighters)", figures(wing_loading));
+            return Err(AircraftError::Inconsistent { field: "mass_kg".into(), reason });
+        }
+        let span = self.wing.span_m();
+        let length = self.layout.wing_to_tail_m;
+        let gyration = [
+            ("roll_inertia_kgm2", "J1", self.roll_inertia_kgm2, (0.01, 0.5), "the wing span b", span),
+            ("pitch_inertia_kgm2", "J2", self.pitch_inertia_kgm2, (0.02, 2.0), "the wing-to-tail distance l", length),
+        ];
+        for (field, symbol, inertia, (low, high), size_name, size_m) in gyration {
+            let radius_m = (inertia / self.mass_kg).sqrt();
+            if !(low * size_m..=high * size_m).contains(&radius_m) {
+                let reason = format!(
+                    "radius of gyration √({symbol}/m) = {} m is outside [{}, {}] m ({low} to {high} of {size_name} = {} m)",
+                    figures(radius_m),
+                    figures(low * size_m),
+                    figures(high * size_m),
+                    figures(size_m)
+                );
+                return Err(AircraftError::Inconsistent { field: field.into(), reason });
+            }
+        }
+        Ok(())
     }
 
     fn validate_layout(&self) -> Result<(), AircraftError> {
@@ -344,4 +378,9 @@ impl AircraftDefinition {
         let span = self.wing.span_m();
         Range::open(-span, span, "m (|h| < wing span)").check("layout.tail_height_m", self.layout.tail_height_m)
     }
+}
+
+/// `value` to three significant figures, for messages.
+fn figures(value: f64) -> String {
+    format!("{:.2e}", value).parse::<f64>().map_or_else(|_| value.to_string(), |rounded| rounded.to_string())
 }
