@@ -7,12 +7,14 @@
 use std::path::{Path, PathBuf};
 
 use super::CliError;
+use super::montecarlo::requirements_verdict;
 use super::outputs::{self, Output};
 use crate::montecarlo::shard_dir::{self, WATCH_FILE};
 use crate::record;
 use crate::montecarlo::files::{OutcomeTable, summary_table};
 use crate::montecarlo::fan::{FAN_FILE, Fan};
-use crate::montecarlo::{MonteCarloError, Shard, plots};
+use crate::montecarlo::requirements::requirements_table;
+use crate::montecarlo::{MonteCarloError, Shard, analysis_plots, plots};
 
 #[derive(clap::Args, Debug)]
 pub struct MergeArgs {
@@ -28,6 +30,9 @@ pub struct MergeArgs {
     /// No table.
     #[arg(long)]
     quiet: bool,
+    /// Exit with code 4 when a requirement is not shown (after writing every file).
+    #[arg(long)]
+    fail_on_requirement: bool,
 }
 
 pub fn run(args: &MergeArgs) -> Result<(), CliError> {
@@ -46,6 +51,7 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     if !args.no_plots {
         let folder = args.out.join("plots");
         plots::histograms(&merged, &folder).map_err(output)?;
+        analysis_plots::analysis_plots(&merged, &folder).map_err(output)?;
         if let Some(fan) = &fan {
             plots::fans(fan, &folder).map_err(output)?;
         }
@@ -55,7 +61,7 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
         copy_recording(folder, &args.out)?;
     }
     if !args.quiet {
-        print!("{}", summary_table(&summary));
+        print!("{}{}", summary_table(&summary), requirements_table(&summary.requirements));
         println!("merged {} folders, {} samples into {}", args.folders.len(), merged.rows.len(), args.out.display());
         if fan.is_none() {
             println!("  no trajectory fan: a folder has no {FAN_FILE}");
@@ -87,5 +93,5 @@ fn copy_recording(folder: &Path, out: &Path) -> Result<(), CliError> {
         let to = out.join(from.file_name().expect("a file name"));
         std::fs::copy(&from, &to).map_err(|e| CliError { message: format!("cannot copy {} to {}: {e}", from.display(), to.display()), exit_code: 1 })?;
     }
-    Ok(())
+    requirements_verdict(&summary, args.fail_on_requirement)
 }

@@ -2,16 +2,25 @@
 //! statistics, plots and the watch list's recording into one folder. A shard (`--shard I/K`,
 //! or an array task's from its scheduler's environment, `montecarlo::shard_env`) is written
 //! atomically with its study's manifest (`montecarlo::shard_dir`).
+//!
+//! Exit codes: 0 done, 1 a file could not be written, 2 bad input, 4
+//! ([`EXIT_REQUIREMENT_FAILED`]) a requirement failed under `--fail-on-requirement` (every
+//! file is written first), 130 interrupted.
 
 use std::path::{Path, PathBuf};
 
 use super::CliError;
 use super::run::{EXIT_INTERRUPTED, Progress};
 use crate::record::interrupt::InterruptFlag;
-use crate::montecarlo::files::summary_table;
+use crate::montecarlo::files::{Summary, summary_table};
+use crate::montecarlo::requirements::requirements_table;
+use crate::montecarlo::sampling::SamplingPlan;
 use crate::montecarlo::shard_dir::{Manifest, ShardWriter};
 use crate::montecarlo::shard_env::{self, ShardSource};
-use crate::montecarlo::{MonteCarloError, RunOptions, Study, plots};
+use crate::montecarlo::{MonteCarloError, RunOptions, Study, analysis_plots, plots};
+
+/// Exit code when a requirement fails under `--fail-on-requirement` (the files are written).
+pub const EXIT_REQUIREMENT_FAILED: i32 = 4;
 use crate::scene;
 
 #[derive(clap::Args, Debug)]
@@ -20,6 +29,12 @@ pub struct MonteCarloArgs {
     scene: PathBuf,
     #[command(flatten)]
     overrides: StudyOverrides,
+    /// Sampling plan: random, sobol or latin_hypercube (overrides `[monte_carlo] sampling`).
+    #[arg(long)]
+    sampling: Option<String>,
+    /// Exit with code 4 when a requirement is not shown (after writing every file).
+    #[arg(long)]
+    fail_on_requirement: bool,
     /// Worker threads (overrides `SLURM_CPUS_PER_TASK`, then `[simulation] threads`).
     #[arg(long)]
     threads: Option<usize>,
@@ -67,7 +82,11 @@ impl StudyOverrides {
 }
 
 pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
-    let study = args.overrides.load(&args.scene)?;
+    let mut study = args.overrides.load(&args.scene)?;
+    if let Some(plan) = &args.sampling {
+        let plan = SamplingPlan::parse(plan).map_err(|m| CliError::input(format!("--{m}")))?;
+        study.override_sampling(plan).map_err(|e| CliError::input(e.to_string()))?;
+    }
     let env = |name: &str| std::env::var(name).ok();
     let threads = match args.threads {
         Some(threads) => threads,
@@ -108,15 +127,16 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
         let plots_folder = folder.join("plots");
         plotted += plots::histograms(&table, &plots_folder).map_err(output_error)?.len();
         plotted += plots::fans(&results.fan, &plots_folder).map_err(output_error)?.len();
+        plotted += analysis_plots::analysis_plots(&table, &plots_folder).map_err(output_error)?.len();
     }
     let recording = results.recording.as_ref().map(|r| args.out.join(r.path.strip_prefix(&folder).unwrap_or(&r.path)));
     if let Some(writer) = writer {
         writer.commit().map_err(output_error)?;
     }
     if args.quiet {
-        return Ok(());
+        return requirements_verdict(&summary, args.fail_on_requirement);
     }
-    print!("{}", summary_table(&summary));
+    print!("{}{}", summary_table(&summary), requirements_table(&summary.requirements));
     let timing = &results.timing;
     println!(
         "{}: {} samples{} ({} flown), {} steps, built in {:.2} s, flown in {:.2} s ({:.2} M aircraft-steps/s, {threads} threads)",
@@ -145,7 +165,17 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
         (Some(path), Some(r)) => format!(", {} ({} bytes)", path.display(), r.bytes),
         _ => String::new(),
     });
-    Ok(())
+    requirements_verdict(&summary, args.fail_on_requirement)
+}
+
+/// With `fail`, an error (exit code [`EXIT_REQUIREMENT_FAILED`]) naming the requirements that
+/// were not shown.
+pub(super) fn requirements_verdict(summary: &Summary, fail: bool) -> Result<(), CliError> {
+    let failed: Vec<String> = summary.requirements.iter().filter(|r| !r.pass).map(|r| format!("`{}` (lower bound {:.5} < {})", r.name, r.lower_bound, r.required_probability)).collect();
+    if !fail || failed.is_empty() {
+        return Ok(());
+    }
+    Err(CliError { message: format!("{} of {} requirements not shown: {}", failed.len(), summary.requirements.len(), failed.join(", ")), exit_code: EXIT_REQUIREMENT_FAILED })
 }
 
 /// A failure to write what was flown (exit 1), or a refused output folder (bad input, 2).

@@ -7,11 +7,15 @@
 //! shards or which other samples are flown. Correlated normals are `L z` with `L` the Cholesky
 //! factor of the declared correlation matrix; each z is then mapped to its distribution
 //! exactly (normal, log-normal) or through u = Φ(z) and the inverse CDF (truncated normal,
-//! uniform, choice): a Gaussian copula.
+//! uniform, choice): a Gaussian copula. With `sampling = "sobol"` or `"latin_hypercube"` the
+//! z_j are Φ⁻¹(u_j) of the plan's point u in (0, 1)ᵈ instead ([`super::sampling`]), fed
+//! through the same factor and marginals.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+
+use super::sampling::{self, SamplingPlan};
 
 /// A distribution of one dispersed value, in the scene's units.
 #[derive(Clone, Debug, PartialEq)]
@@ -116,14 +120,26 @@ pub struct Sampler {
     pub distributions: Vec<Distribution>,
     /// Lower Cholesky factor of the correlation matrix (row-major), when any is declared.
     pub cholesky: Option<Vec<Vec<f64>>>,
+    /// Where each sample's point comes from (`random`: the ChaCha8 normals).
+    pub plan: SamplingPlan,
+    /// Samples of the whole study (a Latin hypercube's strata).
+    pub samples: u64,
 }
 
 impl Sampler {
-    /// The standard normals of sample `index`, correlated.
+    /// The standard normals of sample `index`, correlated: drawn (random plan) or
+    /// z = Φ⁻¹(u) of the plan's point u in (0, 1)ᵈ.
     pub fn normals(&self, index: u64) -> Vec<f64> {
-        let mut stream = ChaCha8Rng::seed_from_u64(self.seed);
-        stream.set_stream(index);
-        let z: Vec<f64> = self.distributions.iter().map(|_| stream.sample(StandardNormal)).collect();
+        let dimensions = self.distributions.len();
+        let z: Vec<f64> = match self.plan {
+            SamplingPlan::Random => {
+                let mut stream = ChaCha8Rng::seed_from_u64(self.seed);
+                stream.set_stream(index);
+                (0..dimensions).map(|_| stream.sample(StandardNormal)).collect()
+            }
+            SamplingPlan::Sobol => sampling::sobol_point(self.seed, index, dimensions).into_iter().map(normal_quantile).collect(),
+            SamplingPlan::LatinHypercube => sampling::latin_hypercube_point(self.seed, self.samples, index, dimensions).into_iter().map(normal_quantile).collect(),
+        };
         match &self.cholesky {
             Some(lower) => lower.iter().map(|row| row.iter().zip(&z).map(|(l, z)| l * z).sum()).collect(),
             None => z,

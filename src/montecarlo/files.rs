@@ -11,6 +11,11 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use super::analysis::Analysis;
+use super::intervals::{CONFIDENCE, Happened, Intervals};
+use super::requirements::RequirementResult;
+use super::sampling::SamplingPlan;
+use super::sensitivity::Sensitivity;
 use super::stats::Statistics;
 use super::study::{STATUSES, SampleRow, StudyResults};
 use super::{MonteCarloError, Shard};
@@ -23,6 +28,8 @@ pub struct OutcomeTable {
     pub input_names: Vec<String>,
     pub outcome_names: Vec<String>,
     pub rows: Vec<SampleRow>,
+    /// Sampling plan, requirements and main outcomes (stated in `summary.json`).
+    pub analysis: Analysis,
 }
 
 /// `summary.json`.
@@ -31,6 +38,9 @@ pub struct Summary {
     /// Samples of the whole study.
     pub samples: u64,
     pub seed: u64,
+    /// The sampling plan, absent for `random`.
+    #[serde(skip_serializing_if = "is_random")]
+    pub sampling: SamplingPlan,
     /// `I/K` for one shard, absent for a whole (or merged) study.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shard: Option<String>,
@@ -40,6 +50,17 @@ pub struct Summary {
     pub statuses: Vec<StatusCount>,
     pub inputs: Vec<Named>,
     pub outcomes: Vec<Named>,
+    /// The requirements' verdicts, absent without requirements.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub requirements: Vec<RequirementResult>,
+    /// Outcomes with convergence and sensitivity plots.
+    pub main_outcomes: Vec<String>,
+    /// For each main outcome, the inputs ranked by |Spearman ρ|.
+    pub sensitivity: Vec<Sensitivity>,
+}
+
+fn is_random(plan: &SamplingPlan) -> bool {
+    *plan == SamplingPlan::Random
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -54,6 +75,21 @@ pub struct Named {
     pub name: String,
     #[serde(flatten)]
     pub statistics: Statistics,
+    /// Confidence intervals of the mean and the percentiles.
+    pub intervals: Intervals,
+    /// Outcomes only: the fraction of samples with a value and its interval.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub happened: Option<Happened>,
+}
+
+impl Named {
+    /// The statistics and intervals of one column; `rows` (outcomes) adds how often it has a value.
+    fn of(name: &str, values: &[f64], rows: Option<usize>) -> Self {
+        let statistics = Statistics::of(values);
+        let intervals = Intervals::of(values, &statistics, CONFIDENCE);
+        let happened = rows.and_then(|rows| Happened::of(statistics.count as u64, rows as u64, CONFIDENCE));
+        Named { name: name.to_string(), statistics, intervals, happened }
+    }
 }
 
 fn cell(value: f64) -> String {
@@ -101,24 +137,48 @@ impl OutcomeTable {
             let (inputs, outcomes) = values.split_at(input_names.len());
             rows.push(SampleRow { index, status: cells[1].to_string(), inputs: inputs.to_vec(), outcomes: outcomes.to_vec() });
         }
-        Ok(OutcomeTable { samples, seed, input_names, outcome_names, rows })
+        Ok(OutcomeTable { samples, seed, input_names, outcome_names, rows, analysis: Analysis::default() })
     }
 
     /// Statistics of every column, over the rows in order.
     pub fn summary(&self, shard: Shard) -> Summary {
-        let column = |pick: &dyn Fn(&SampleRow) -> f64| -> Statistics { Statistics::of(&self.rows.iter().map(pick).collect::<Vec<_>>()) };
-        let inputs = self.input_names.iter().enumerate().map(|(j, name)| Named { name: name.clone(), statistics: column(&|r| r.inputs[j]) }).collect();
-        let outcomes = self.outcome_names.iter().enumerate().map(|(j, name)| Named { name: name.clone(), statistics: column(&|r| r.outcomes[j]) }).collect();
+        let inputs = self.input_names.iter().enumerate().map(|(j, name)| Named::of(name, &self.input_column(j), None)).collect();
+        let outcomes = self.outcome_names.iter().enumerate().map(|(j, name)| Named::of(name, &self.outcome_values(j), Some(self.rows.len()))).collect();
         let statuses = STATUSES.iter().map(|s| StatusCount { status: s.to_string(), count: self.rows.iter().filter(|r| r.status == *s).count() }).collect();
         Summary {
             samples: self.samples,
             seed: self.seed,
+            sampling: self.analysis.sampling,
             shard: (!shard.is_whole()).then(|| shard.to_string()),
             rows: self.rows.len(),
             statuses,
             inputs,
             outcomes,
+            requirements: self.analysis.verdicts(&|name| self.outcome_column(name)),
+            main_outcomes: self.analysis.main_outcomes.clone(),
+            sensitivity: self.analysis.sensitivity(&self.inputs(), &|name| self.outcome_column(name)),
         }
+    }
+
+    /// The values of outcome `name` in row order (`None` if the table has no such column).
+    pub fn outcome_column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.outcome_names.iter().position(|n| n == name)?;
+        Some(self.outcome_values(j))
+    }
+
+    /// The values of outcome `j` in row order.
+    pub fn outcome_values(&self, j: usize) -> Vec<f64> {
+        self.rows.iter().map(|r| r.outcomes[j]).collect()
+    }
+
+    /// The values of input `j` in row order.
+    pub fn input_column(&self, j: usize) -> Vec<f64> {
+        self.rows.iter().map(|r| r.inputs[j]).collect()
+    }
+
+    /// Every input's name and values in row order.
+    pub fn inputs(&self) -> Vec<(&str, Vec<f64>)> {
+        self.input_names.iter().enumerate().map(|(j, name)| (name.as_str(), self.input_column(j))).collect()
     }
 
     /// Writes `outcomes.csv` and `summary.json` into `folder` (created if needed).
@@ -145,7 +205,9 @@ impl OutcomeTable {
         let (samples, seed) = (number("samples")?, number("seed")?);
         let csv_path = folder.join("outcomes.csv");
         let text = std::fs::read_to_string(&csv_path).map_err(|e| io_error(&csv_path, e))?;
-        Self::from_csv(&text, samples, seed, &csv_path.display().to_string())
+        let mut table = Self::from_csv(&text, samples, seed, &csv_path.display().to_string())?;
+        table.analysis = Analysis::from_summary(&json, &table.outcome_names).map_err(|message| MonteCarloError::File { path: json_path.display().to_string(), message })?;
+        Ok(table)
     }
 
     /// Combines shard tables of one study: same columns, size and seed, every sample exactly
@@ -159,6 +221,9 @@ impl OutcomeTable {
                     "the tables are not from the same study (samples {} vs {}, seed {} vs {}, or different columns)",
                     part.samples, merged.samples, part.seed, merged.seed
                 )));
+            }
+            if part.analysis != merged.analysis {
+                return Err(MonteCarloError::Merge("the tables are not from the same study (sampling plan, requirements or main outcomes differ)".into()));
             }
             merged.rows.extend(part.rows);
         }
@@ -200,7 +265,30 @@ pub fn summary_table(summary: &Summary) -> String {
                 let _ = write!(out, " {:>11}", value.map_or_else(|| "-".to_string(), short));
             }
             out.push('\n');
+            out.push_str(&interval_lines(named, width));
         }
+    }
+    let _ = writeln!(
+        out,
+        "{:.0} % intervals: under count the fraction of samples with a value (Clopper–Pearson), under mean Student t, under the percentiles order statistics (- where too few samples)",
+        100.0 * CONFIDENCE
+    );
+    out
+}
+
+/// The low and high lines of a column's intervals, under the statistics they bound.
+fn interval_lines(named: &Named, width: usize) -> String {
+    let cell = |value: Option<f64>| value.map_or_else(|| "-".to_string(), short);
+    let percent = |fraction: f64| format!("{:.1} %", 100.0 * fraction);
+    let mut out = String::new();
+    for (side, label) in [(0, "low"), (1, "high")] {
+        let happened = named.happened.as_ref().map_or_else(String::new, |h| percent(h.interval[side]));
+        let mean = named.intervals.mean.map(|m| m[side]);
+        let _ = write!(out, "{:<width$} {happened:>11} {:>11} {:>11} {:>11}", format!("  {:.0} % {label}", 100.0 * named.intervals.confidence), cell(mean), "", "");
+        for interval in named.intervals.percentiles() {
+            let _ = write!(out, " {:>11}", cell(interval[side]));
+        }
+        out.push('\n');
     }
     out
 }
@@ -224,6 +312,7 @@ impl StudyResults {
             input_names: self.input_names.clone(),
             outcome_names: self.outcome_names.clone(),
             rows: self.rows.clone(),
+            analysis: self.analysis.clone(),
         }
     }
 }

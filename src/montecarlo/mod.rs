@@ -16,13 +16,28 @@
 //! - [`shard_env`]: the shard of an array task, from Slurm's, Kubernetes' or AWS Batch's
 //!   environment variables.
 //! - [`plots`]: histograms and trajectory fans (PNG and SVG).
+//! - [`sampling`]: sampling plans: random, Owen-scrambled Sobol, Latin hypercube.
+//! - [`analysis`]: the study's questions (sampling plan, requirements, main outcomes),
+//!   from the scene or a shard's summary.
+//! - [`requirements`]: requirements judged with Clopper–Pearson bounds and Wilks counts.
+//! - [`intervals`]: confidence intervals of means, percentiles and probabilities.
+//! - [`sensitivity`]: Spearman rank correlations of inputs and outcomes.
+//! - [`convergence`]: running estimates against the sample count.
+//! - [`analysis_plots`]: convergence, requirement and sensitivity plots.
 
+pub mod analysis;
+pub mod analysis_plots;
+pub mod convergence;
 pub mod dispersion;
 pub mod fan;
 pub mod files;
 pub mod outcomes;
+pub mod intervals;
 pub mod paths;
 pub mod plots;
+pub mod requirements;
+pub mod sampling;
+pub mod sensitivity;
 pub mod shard_dir;
 pub mod shard_env;
 pub mod spec;

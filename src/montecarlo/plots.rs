@@ -62,10 +62,10 @@ pub fn fans(fan: &Fan, folder: &Path) -> Result<Vec<PathBuf>, MonteCarloError> {
     Ok(written)
 }
 
-type Drawn = Result<(), String>;
+pub(super) type Drawn = Result<(), String>;
 
 /// Draws one figure to `stem.png` and `stem.svg`.
-fn both(
+pub(super) fn both(
     stem: &Path,
     written: &mut Vec<PathBuf>,
     bitmap: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> Drawn,
@@ -92,7 +92,7 @@ fn both(
 }
 
 /// The plotted range of values, widened when they are all equal.
-fn span(low: f64, high: f64) -> (f64, f64) {
+pub(super) fn span(low: f64, high: f64) -> (f64, f64) {
     if high > low { (low, high) } else { (low - 0.5 * low.abs().max(1.0) * 1e-3, high + 0.5 * high.abs().max(1.0) * 1e-3) }
 }
 

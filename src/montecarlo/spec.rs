@@ -4,6 +4,9 @@
 
 use serde::Deserialize;
 
+use super::requirements::RequirementSpec;
+use super::sampling::SamplingPlan;
+
 /// `[monte_carlo]`.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -38,6 +41,16 @@ pub struct MonteCarloSection {
     /// Rate of the trajectory fan, Hz.
     #[serde(default = "one_hz")]
     pub fan_rate_hz: f64,
+    /// How the samples' points are drawn (`random`, `sobol`, `latin_hypercube`).
+    #[serde(default)]
+    pub sampling: SamplingPlan,
+    /// `[[monte_carlo.requirement]]`: what the study must show.
+    #[serde(default)]
+    pub requirement: Vec<RequirementSpec>,
+    /// Outcomes with convergence and sensitivity plots (default: the first three columns),
+    /// after the requirements' outcomes.
+    #[serde(default)]
+    pub main_outcomes: Option<Vec<String>>,
 }
 
 fn one() -> u64 {

@@ -8,10 +8,12 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::analysis::Analysis;
 use super::dispersion::{Distribution, Sampler, cholesky};
 use super::fan::Fan;
 use super::outcomes::OutcomeSet;
 use super::paths::{self, Target};
+use super::sampling::SamplingPlan;
 use super::spec::{DispersionSpec, DistributionKind, MonteCarloSection};
 use super::{MonteCarloError, Shard};
 use crate::pilot::autopilot::ControlScaling;
@@ -43,6 +45,8 @@ pub struct Study {
     pub dispersions: Vec<Dispersion>,
     pub sampler: Sampler,
     pub outcomes: OutcomeSet,
+    /// Sampling plan, requirements and main outcomes.
+    pub analysis: Analysis,
     group: FleetGroup,
     aircraft_name: String,
 }
@@ -87,6 +91,7 @@ pub struct StudyResults {
     pub input_names: Vec<String>,
     pub outcome_names: Vec<String>,
     pub rows: Vec<SampleRow>,
+    pub analysis: Analysis,
     pub fan: Fan,
     /// First rejection messages (invalid sample or failed trim), with their sample index.
     pub rejections: Vec<(u64, String)>,
@@ -161,8 +166,9 @@ impl Study {
             let at = KeyPath::parse(&format!("monte_carlo.{key}"));
             error(&at, m)
         })?;
-        let sampler = Sampler { seed: section.seed, distributions, cholesky };
-        Ok(Study { scene, section, dispersions, sampler, outcomes, group, aircraft_name })
+        let analysis = Analysis::resolve(&section, &outcomes.names()).map_err(|(at, message)| scene.error_at(&at, message))?;
+        let sampler = Sampler { seed: section.seed, distributions, cholesky, plan: section.sampling, samples: section.samples };
+        Ok(Study { scene, section, dispersions, sampler, outcomes, analysis, group, aircraft_name })
     }
 
     /// Replaces the number of samples and the seed (command-line overrides).
@@ -172,11 +178,19 @@ impl Study {
                 return Err(MonteCarloError::Input(format!("--samples {samples} is outside [1, {MAX_SAMPLES}]")));
             }
             self.section.samples = samples;
+            self.sampler.samples = samples;
         }
         if let Some(seed) = seed {
             self.section.seed = seed;
             self.sampler.seed = seed;
         }
+        Ok(())
+    }
+
+    /// Replaces the sampling plan (`--sampling`).
+    pub fn override_sampling(&mut self, plan: SamplingPlan) -> Result<(), MonteCarloError> {
+        plan.check_dimensions(self.dispersions.len()).map_err(|m| MonteCarloError::Input(format!("--sampling {} {m}", plan.name())))?;
+        (self.section.sampling, self.sampler.plan, self.analysis.sampling) = (plan, plan, plan);
         Ok(())
     }
 
@@ -387,6 +401,7 @@ impl Study {
             input_names: self.input_names(),
             outcome_names: self.outcomes.names(),
             rows,
+            analysis: self.analysis.clone(),
             fan,
             rejections,
             timing,
