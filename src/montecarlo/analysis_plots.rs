@@ -45,7 +45,7 @@ pub fn analysis_plots(table: &OutcomeTable, folder: &Path) -> Result<Vec<PathBuf
         }
     }
     for (k, requirement) in table.analysis.requirements.iter().enumerate() {
-        let Some(values) = table.outcome_column(&requirement.outcome) else { continue };
+        let Some(values) = table.outcome_column(&requirement.outcome).filter(|v| !v.is_empty()) else { continue };
         let stem = folder.join(format!("requirement_{k}"));
         both(&stem, &mut written, |a| draw_requirement(a, requirement, &values), |a| draw_requirement(a, requirement, &values))?;
     }
@@ -89,7 +89,7 @@ fn draw_convergence<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, name: &st
     let pad = 0.05 * (high - low);
     let (low, high) = (low - pad, high + pad);
     let clamp = |v: f64| v.clamp(low, high);
-    let title = format!("{name}: running mean, {:.0} % interval (Student t), {} samples", 100.0 * CONFIDENCE, last.samples);
+    let title = format!("{name}: running mean, its {:.0} % interval (Student t), the final mean; {} samples", 100.0 * CONFIDENCE, last.samples);
     let mut chart = frame(area, &title, ["samples", name], (1.0, (last.samples as f64).max(2.0)), (low, high))?;
     let banded: Vec<_> = curve.iter().filter(|p| p.low.is_finite()).collect();
     let upper = banded.iter().map(|p| (p.samples as f64, clamp(p.high)));
@@ -108,7 +108,7 @@ fn draw_requirement<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, requireme
     let low = settled.fold(requirement.probability, f64::min);
     let low = (low - 0.05 * (1.0 - low)).max(0.0);
     let high = 1.0 + 0.02 * (1.0 - low);
-    let title = format!("{}: met fraction and {:.0} % lower bound; required {}", requirement.name, 100.0 * requirement.confidence, requirement.probability);
+    let title = format!("{}: met fraction (grey), {:.0} % lower bound (blue), required {} (red)", requirement.name, 100.0 * requirement.confidence, requirement.probability);
     let mut chart = frame(area, &title, ["samples", &format!("P({} met)", requirement.outcome)], (1.0, (n as f64).max(2.0)), (low, high))?;
     let at = |pick: fn(&super::convergence::RunningProbability) -> f64| curve.iter().map(move |p| (p.samples as f64, pick(p).clamp(low, high)));
     chart.draw_series(LineSeries::new([(1.0, requirement.probability), (n as f64, requirement.probability)], RED.stroke_width(2))).map_err(|e| e.to_string())?;

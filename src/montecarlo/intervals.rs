@@ -273,6 +273,9 @@ mod tests {
         assert_eq!(order_statistic_ranks(24, 0.99, 0.95), [Some(23), None]);
         assert_eq!(order_statistic_ranks(24, 0.01, 0.95), [None, Some(2)]);
         assert_eq!(order_statistic_ranks(0, 0.5, 0.95), [None, None]);
+        // 0.99^n ≤ 0.025 from n = 368 on: then x₍ₙ₎ bounds p99 from above.
+        assert_eq!(order_statistic_ranks(367, 0.99, 0.95)[1], None);
+        assert_eq!(order_statistic_ranks(368, 0.99, 0.95)[1], Some(368));
         let sorted: Vec<f64> = (1..=24).map(f64::from).collect();
         assert_eq!(percentile_interval(&sorted, 0.99, 0.95), [Some(23.0), None]);
     }

@@ -59,7 +59,8 @@ impl RequirementSpec {
         }
         for (key, value) in [("probability", self.probability), ("confidence", self.confidence)] {
             if !FRACTION.contains(value) {
-                return Err((key, format!("{at}.{key} = {value} is outside the allowed range {FRACTION}")));
+                let hint = if value > 1.0 && value < 100.0 { format!("; give a fraction ({} for {value} %)", value / 100.0) } else { String::new() };
+                return Err((key, format!("{at}.{key} = {value} is outside the allowed range {FRACTION}{hint}")));
             }
         }
         Ok(())
@@ -140,8 +141,9 @@ pub fn requirements_table(results: &[RequirementResult]) -> String {
     out.push_str("requirements:\n");
     for r in results {
         out.push_str(&format!(
-            "  {}: {} {}: {} of {} samples met it (p̂ = {:.4}); {:.0} % lower bound {:.5} {} {}: {}; a zero-failure demonstration needs {} samples\n",
+            "  {}  {}: {} {} in {} of {} samples (p̂ = {:.4}); {:.0} % lower bound {:.5} {} {}; a zero-failure demonstration needs {} samples\n",
             if r.pass { "PASS" } else { "FAIL" },
+            r.name,
             r.outcome,
             r.bounds(),
             r.met,
@@ -151,7 +153,6 @@ pub fn requirements_table(results: &[RequirementResult]) -> String {
             r.lower_bound,
             if r.pass { "≥" } else { "<" },
             r.required_probability,
-            r.name,
             r.samples_needed,
         ));
     }

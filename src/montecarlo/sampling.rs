@@ -190,10 +190,9 @@ mod tests {
     }
 
     #[test]
-    fn a_sobol_prefix_is_not_stratified_by_accident_of_the_test() {
-        // 2^k + 1 points cannot be one per 1/(2^k + 1) interval in general; the test above
-        // would not notice a plan that returned evenly spaced points in index order, so check
-        // the points are scrambled (not i/n) and differ between dimensions.
+    fn sobol_points_are_scrambled_not_in_index_order() {
+        // The stratification test would pass for the points i/n in index order too: these are
+        // scrambled, out of index order and different in each dimension.
         let points: Vec<Vec<f64>> = (0..16).map(|i| sobol_point(1, i, 2)).collect();
         assert_ne!(column(&points, 0), column(&points, 1));
         let sorted_in_index_order = column(&points, 0).windows(2).all(|w| w[0] < w[1]);
