@@ -340,3 +340,96 @@ fn invalid_samples_are_reported_not_flown() {
     assert!(results.rows.iter().filter(|r| r.status == "invalid").all(|r| r.outcomes.iter().all(|v| v.is_nan())));
     assert!(results.rejections[0].1.contains("mach"), "{:?}", results.rejections);
 }
+
+/// The test study with a sampling plan and two requirements.
+fn planned(plan: &str) -> String {
+    let requirements = "[[monte_carlo.requirement]]\nname = \"holds its altitude\"\noutcome = \"final_altitude_m\"\nmin = 4800.0\nmax = 5200.0\nprobability = 0.9\nconfidence = 0.9\n\n\
+                        [[monte_carlo.requirement]]\nname = \"gentle pitch\"\noutcome = \"max_pitch_rate\"\nmax = 0.5\nprobability = 0.99\nconfidence = 0.95\n";
+    format!("{}\n{requirements}", STUDY.replace("[monte_carlo]\n", &format!("[monte_carlo]\nsampling = \"{plan}\"\n")))
+}
+
+#[test]
+fn shards_merged_equal_one_run_with_every_sampling_plan() {
+    for plan in ["random", "sobol", "latin_hypercube"] {
+        let study = study(&planned(plan));
+        let (whole, first, second, merged) = (folder(&format!("{plan}-whole")), folder(&format!("{plan}-0")), folder(&format!("{plan}-1")), folder(&format!("{plan}-merged")));
+        let summary = fly(&study, 1, Shard::WHOLE).table().write(&whole, Shard::WHOLE).unwrap();
+        assert_eq!(summary.requirements.len(), 2);
+        for (dir, index) in [(&first, 0), (&second, 1)] {
+            let shard = Shard { index, count: 2 };
+            fly(&study, 2, shard).table().write(dir, shard).unwrap();
+        }
+        let parts = vec![OutcomeTable::read(&second).unwrap(), OutcomeTable::read(&first).unwrap()];
+        OutcomeTable::merge(parts).unwrap().write(&merged, Shard::WHOLE).unwrap();
+        assert_eq!(files(&whole), files(&merged), "{plan}: 2 shards merged differ from 1 run");
+        let text = String::from_utf8(files(&merged).1).unwrap();
+        assert_eq!(text.contains(&format!("\"sampling\": \"{plan}\"")), plan != "random", "{plan}: {text}");
+        for dir in [whole, first, second, merged] {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
+    // Shards of different plans are not one study.
+    let (a, b) = (folder("mixed-0"), folder("mixed-1"));
+    fly(&study(&planned("sobol")), 1, Shard { index: 0, count: 2 }).table().write(&a, Shard { index: 0, count: 2 }).unwrap();
+    fly(&study(&planned("random")), 1, Shard { index: 1, count: 2 }).table().write(&b, Shard { index: 1, count: 2 }).unwrap();
+    let error = OutcomeTable::merge(vec![OutcomeTable::read(&a).unwrap(), OutcomeTable::read(&b).unwrap()]).unwrap_err().to_string();
+    assert!(error.contains("sampling plan"), "{error}");
+}
+
+#[test]
+fn sobol_and_latin_hypercube_points_feed_the_same_marginals_one_per_stratum() {
+    // The uniform dispersion fleet[0].inputs[0].start_s on [0.2, 0.8]: its values are
+    // u·0.6 + 0.2 for the plan's u, so 2^8 Sobol points (and any Latin hypercube) put one
+    // value in each of the N equal strata of [0.2, 0.8].
+    for (plan, samples) in [("sobol", 256u64), ("latin_hypercube", 300)] {
+        let mut study = study(&planned(plan));
+        study.override_run(Some(samples), None).unwrap();
+        let values: Vec<f64> = (0..samples).map(|i| study.sampler.draw(i)[3]).collect();
+        let mut strata: Vec<u64> = values.iter().map(|v| ((v - 0.2) / 0.6 * samples as f64).floor() as u64).collect();
+        strata.sort_unstable();
+        assert_eq!(strata, (0..samples).collect::<Vec<_>>(), "{plan}");
+        // The other marginals hold too: the truncated normal within its bounds, the choice
+        // among its values.
+        assert!((0..samples).map(|i| study.sampler.draw(i)).all(|v| (4850.0..=5150.0).contains(&v[2]) && [0.8, 1.0, 1.2].contains(&v[4])));
+    }
+}
+
+#[test]
+fn sobol_points_depend_only_on_seed_and_index_latin_hypercubes_on_the_size_too() {
+    let mut sobol = study(&planned("sobol"));
+    let direct = sobol.sampler.draw(123);
+    sobol.override_run(Some(1000), None).unwrap();
+    assert_eq!(sobol.sampler.draw(123), direct, "a Sobol point does not depend on the study's size");
+    sobol.override_run(None, Some(8)).unwrap();
+    assert_ne!(sobol.sampler.draw(123), direct, "another seed scrambles another sequence");
+    let mut latin = study(&planned("latin_hypercube"));
+    let direct = latin.sampler.draw(123);
+    assert_eq!(latin.sampler.draw(123), direct);
+    latin.override_run(Some(1000), None).unwrap();
+    assert_ne!(latin.sampler.draw(123), direct, "a Latin hypercube of another size is another design");
+    // The random plan's draws are today's: the ChaCha8 normals of (seed, i).
+    assert_eq!(study(&planned("random")).sampler.draw(123), study(STUDY).sampler.draw(123));
+}
+
+#[test]
+fn bad_requirements_are_rejected_with_positions_and_allowed_values() {
+    let requirement = |body: &str| with_section(&format!("[[monte_carlo.requirement]]\nname = \"r\"\noutcome = \"final_north_m\"\n{body}"));
+    let text = requirement("max = 1.0\nprobability = 1.0\nconfidence = 0.9\n");
+    let line = text.lines().position(|l| l.starts_with("probability")).unwrap() + 1;
+    assert!(study_error(&text).ends_with(&format!("test_study.toml:{line}:15: monte_carlo.requirement[0].probability = 1 is outside the allowed range (0, 1)")), "{}", study_error(&text));
+    let cases = [
+        (
+            requirement("max = 1.0\nprobability = 0.9\nconfidence = 0.9\n").replace("\"final_north_m\"", "\"final_north\""),
+            "monte_carlo.requirement[0].outcome: `final_north` is not an outcome of this study; did you mean `final_north_m`?",
+        ),
+        (requirement("probability = 0.9\nconfidence = 0.9\n"), "give `min`, `max` or both"),
+        (requirement("min = 2.0\nmax = 1.0\nprobability = 0.9\nconfidence = 0.9\n"), "monte_carlo.requirement[0].max = 1 must be greater than min = 2"),
+        (requirement("max = 1.0\nprobability = 0.9\n"), "missing field `confidence`"),
+        (with_section("sampling = \"halton\"\n"), "monte_carlo.sampling: unknown variant `halton`, expected one of `random`, `sobol`, `latin_hypercube`"),
+        (with_section("main_outcomes = [\"final_north\"]\n"), "monte_carlo.main_outcomes[0]: `final_north` is not an outcome of this study; did you mean `final_north_m`?"),
+    ];
+    for (text, expected) in cases {
+        let error = study_error(&text);
+        assert!(error.contains(expected), "{error}");
+    }
+}

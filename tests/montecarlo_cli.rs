@@ -281,3 +281,73 @@ fn a_study_in_a_log_reports_progress_every_tenth_with_an_eta() {
     }
     assert!(run(true).is_empty(), "--quiet says nothing");
 }
+
+/// Every file of `folder` below it, sorted, as paths relative to it.
+fn files_below(folder: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(folder).unwrap().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            files.extend(files_below(&path).into_iter().map(|p| Path::new(&entry.file_name()).join(p)));
+        } else {
+            files.push(PathBuf::from(entry.file_name()));
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn shards_merged_from_the_command_line_equal_one_run_with_every_sampling_plan() {
+    // The glide study has two requirements: the merged verdicts, intervals, sensitivity and
+    // every plot (histograms, fans, convergence, requirements, scatters) must be the single run's.
+    for plan in ["random", "sobol", "latin_hypercube"] {
+        let whole = fly("glide_drag_mc", &["--sampling", plan, "--no-record", "--quiet"]);
+        let first = fly("glide_drag_mc", &["--sampling", plan, "--shard", "0/2", "--no-plots", "--no-record", "--quiet"]);
+        let second = fly("glide_drag_mc", &["--sampling", plan, "--shard", "1/2", "--no-plots", "--no-record", "--quiet"]);
+        let merged = out_dir(&format!("merged-{plan}"));
+        skyfleet(&["merge", second.to_str().unwrap(), first.to_str().unwrap(), "--out", merged.to_str().unwrap(), "--quiet"]);
+        let files = files_below(&whole);
+        assert_eq!(files, files_below(&merged), "{plan}: the same files");
+        for name in ["requirement_0.svg", "requirement_1.png", "convergence_final_north_m.svg", "scatter_ground_contact_time_s_vs_aircraft_transport_drag_zero_lift.png"] {
+            assert!(files.contains(&Path::new("plots").join(name)), "{plan}: plots/{name} in {files:?}");
+        }
+        for file in &files {
+            assert!(std::fs::read(whole.join(file)).unwrap() == std::fs::read(merged.join(file)).unwrap(), "{plan}: {} of the merged shards differs from the single run", file.display());
+        }
+        let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(whole.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(summary["sampling"].as_str(), (plan != "random").then_some(plan), "{plan}");
+        assert_eq!(summary["requirements"].as_array().map(Vec::len), Some(2));
+        // Range and glide time follow the drag: C_D0 is the strongest input, ρ_s < −0.5.
+        let ranking = &summary["sensitivity"][0];
+        assert_eq!(ranking["outcome"].as_str(), Some("ground_contact_time_s"));
+        assert_eq!(ranking["inputs"][0]["input"].as_str(), Some("aircraft.transport.drag.zero_lift"), "{ranking}");
+        assert!(ranking["inputs"][0]["spearman"].as_f64().unwrap() < -0.5, "{ranking}");
+    }
+}
+
+#[test]
+fn a_requirement_not_shown_fails_the_run_with_exit_code_4_after_writing_its_files() {
+    // 24 samples cannot show 99 % at 90 % confidence (a zero-failure demonstration needs 230).
+    let out = out_dir("fail-on-requirement");
+    let args = ["montecarlo", "scenes/studies/glide_drag_mc.toml", "--samples", "24", "--sampling", "random", "--no-record", "--no-plots", "--out", out.to_str().unwrap()];
+    let output = Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).arg("--fail-on-requirement").output().unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
+    assert_eq!(output.status.code(), Some(4), "{stderr}");
+    assert_eq!(stderr.lines().filter(|l| l.starts_with("error: ")).count(), 1, "{stderr}");
+    let bound = 0.1f64.powf(1.0 / 24.0);
+    assert!(stderr.contains(&format!("requirements not shown: `on the ground within 420 s` (lower bound {bound:.5} < 0.99)")), "{stderr}");
+    let line = format!("FAIL  on the ground within 420 s: ground_contact_time_s ≤ 420 in 24 of 24 samples (p̂ = 1.0000); 90 % lower bound {bound:.5} < 0.99; a zero-failure demonstration needs 230 samples");
+    assert!(stdout.contains(&line), "{stdout}");
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).expect("written before failing")).unwrap();
+    let verdict = &summary["requirements"][0];
+    assert_eq!((verdict["met"].as_u64(), verdict["samples"].as_u64(), verdict["pass"].as_bool(), verdict["samples_needed"].as_u64()), (Some(24), Some(24), Some(false), Some(230)));
+    assert!((verdict["lower_bound"].as_f64().unwrap() - 0.1f64.powf(1.0 / 24.0)).abs() < 1e-12, "{verdict}");
+    // Without the option the same run succeeds; the verdict is only reported.
+    let output = Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).arg("--quiet").output().unwrap();
+    assert_eq!(output.status.code(), Some(0));
+    // A bad plan on the command line is an input error.
+    let output = Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(&args[..4]).args(["--sampling", "halton", "--out", out.to_str().unwrap()]).output().unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("--sampling `halton` is not a sampling plan (random, sobol, latin_hypercube)"));
+}
