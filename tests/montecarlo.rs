@@ -433,3 +433,18 @@ fn bad_requirements_are_rejected_with_positions_and_allowed_values() {
         assert!(error.contains(expected), "{error}");
     }
 }
+
+#[test]
+fn the_study_id_names_a_sampling_plan_and_keeps_todays_ids_for_random() {
+    use skyfleet::montecarlo::sampling::SamplingPlan;
+    use skyfleet::montecarlo::shard_dir::study_id;
+    // Shards flown with --sampling sobol are not the study's random shards (shard.json).
+    let mut study = study(STUDY);
+    let today = study_id(&study);
+    study.override_sampling(SamplingPlan::Random).unwrap();
+    assert_eq!(study_id(&study), today);
+    study.override_sampling(SamplingPlan::Sobol).unwrap();
+    let sobol = study_id(&study);
+    study.override_sampling(SamplingPlan::LatinHypercube).unwrap();
+    assert!(sobol != today && study_id(&study) != today && study_id(&study) != sobol);
+}

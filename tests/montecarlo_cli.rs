@@ -305,8 +305,8 @@ fn shards_merged_from_the_command_line_equal_one_run_with_every_sampling_plan() 
         let whole = fly("glide_drag_mc", &["--sampling", plan, "--no-record", "--quiet"]);
         let first = fly("glide_drag_mc", &["--sampling", plan, "--shard", "0/2", "--no-plots", "--no-record", "--quiet"]);
         let second = fly("glide_drag_mc", &["--sampling", plan, "--shard", "1/2", "--no-plots", "--no-record", "--quiet"]);
-        let merged = out_dir(&format!("merged-{plan}"));
-        skyfleet(&["merge", second.to_str().unwrap(), first.to_str().unwrap(), "--out", merged.to_str().unwrap(), "--quiet"]);
+        let merged = out_dir("mc-cli", &format!("merged-{plan}"));
+        skyfleet_ok(&["merge", second.to_str().unwrap(), first.to_str().unwrap(), "--out", merged.to_str().unwrap(), "--quiet"]);
         let files = files_below(&whole);
         assert_eq!(files, files_below(&merged), "{plan}: the same files");
         for name in ["requirement_0.svg", "requirement_1.png", "convergence_final_north_m.svg", "scatter_ground_contact_time_s_vs_aircraft_transport_drag_zero_lift.png"] {
@@ -329,7 +329,7 @@ fn shards_merged_from_the_command_line_equal_one_run_with_every_sampling_plan() 
 #[test]
 fn a_requirement_not_shown_fails_the_run_with_exit_code_4_after_writing_its_files() {
     // 24 samples cannot show 99 % at 90 % confidence (a zero-failure demonstration needs 230).
-    let out = out_dir("fail-on-requirement");
+    let out = out_dir("mc-cli", "fail-on-requirement");
     let args = ["montecarlo", "scenes/studies/glide_drag_mc.toml", "--samples", "24", "--sampling", "random", "--no-record", "--no-plots", "--out", out.to_str().unwrap()];
     let output = Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).arg("--fail-on-requirement").output().unwrap();
     let (stdout, stderr) = (String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));

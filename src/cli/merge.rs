@@ -72,7 +72,7 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
             several => println!("  {WATCH_FILE}: the watch list is recorded in {} shards, each in its folder's {WATCH_FILE}", several.len()),
         }
     }
-    Ok(())
+    requirements_verdict(&summary, args.fail_on_requirement)
 }
 
 /// The files merge writes (the watch recording with the files beside it).
@@ -93,5 +93,5 @@ fn copy_recording(folder: &Path, out: &Path) -> Result<(), CliError> {
         let to = out.join(from.file_name().expect("a file name"));
         std::fs::copy(&from, &to).map_err(|e| CliError { message: format!("cannot copy {} to {}: {e}", from.display(), to.display()), exit_code: 1 })?;
     }
-    requirements_verdict(&summary, args.fail_on_requirement)
+    Ok(())
 }

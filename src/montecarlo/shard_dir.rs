@@ -13,18 +13,23 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::sampling::SamplingPlan;
 use super::{MonteCarloError, Shard, Study};
 
 /// The manifest's file in a shard folder.
 pub const MANIFEST_FILE: &str = "shard.json";
 
 /// What identifies a study: a 64-bit FNV-1a hash, as 16 hex digits, of the scene's text, the
-/// aircraft definitions it flies (files and overrides resolved), the number of samples and
-/// the seed. Two runs with the same id fly the same samples with the same values.
+/// aircraft definitions it flies (files and overrides resolved), the number of samples, the
+/// seed and, unless random, the sampling plan (`--sampling`). Two runs with the same id fly
+/// the same samples with the same values.
 pub fn study_id(study: &Study) -> String {
     let mut hasher = fnv::FnvHasher::default();
     let aircraft: BTreeMap<&String, String> = study.scene.aircraft.iter().map(|(name, definition)| (name, serde_json::to_string(definition).unwrap_or_default())).collect();
-    let parts = [study.scene.text.clone(), serde_json::to_string(&aircraft).unwrap_or_default(), study.section.samples.to_string(), study.section.seed.to_string()];
+    let mut parts = vec![study.scene.text.clone(), serde_json::to_string(&aircraft).unwrap_or_default(), study.section.samples.to_string(), study.section.seed.to_string()];
+    if study.section.sampling != SamplingPlan::Random {
+        parts.push(study.section.sampling.name().to_string());
+    }
     for part in parts {
         hasher.write(&(part.len() as u64).to_le_bytes());
         hasher.write(part.as_bytes());
