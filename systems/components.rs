@@ -29,7 +29,7 @@ pub struct Aircraft {
 pub struct FlightState(pub State);
 
 /// The control inputs u held during a step; a piloted aircraft's are written by its plan (in the
-/// Motion pass, or in the Controls set on observation ticks).
+/// Step pass, or in the Pilots set on observation ticks).
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 pub struct ControlInputs(pub Controls);
 

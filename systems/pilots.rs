@@ -1,7 +1,7 @@
-//! Controls set, on ticks where u_k is read before Motion (observation ticks, the recorder's
+//! Pilots set, on ticks where u_k is read before the step (observation ticks, the recorder's
 //! watch ticks): each piloted aircraft's u_k from its plan (scheduled signals on the base
 //! controls) and autopilot, before the observed blocks run, so that they see the u the step
-//! will hold. On other ticks the Motion set's pass flies the pilots itself, aircraft by
+//! will hold. On other ticks the Step set's pass flies the pilots itself, aircraft by
 //! aircraft just before their step (`skyfleet_model::step::advance_all`), with the air its first
 //! stage computes anyway: the same functions, the same bits.
 
@@ -36,14 +36,14 @@ impl Piloting {
 }
 
 /// Steps between the ticks on which something besides the observation sets reads u_k
-/// before Motion runs: the recorder's watch samples (0: nothing does). On those ticks the
-/// Controls set flies the pilots too.
+/// before the Step set runs: the recorder's watch samples (0: nothing does). On those ticks the
+/// Pilots set flies the pilots too.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EarlyControlReads {
     pub every_steps: u64,
 }
 
-/// Whether the Controls set flies the pilots this tick, because u_k is read before Motion
+/// Whether the Pilots set flies the pilots this tick, because u_k is read before the step
 /// (observation ticks and [`EarlyControlReads`] ticks); otherwise the Motion pass does.
 pub fn controls_set_flies(clock: &SimClock, reads: Option<&EarlyControlReads>) -> bool {
     let early = reads.is_some_and(|reads| reads.every_steps != 0 && clock.step_index.is_multiple_of(reads.every_steps));
@@ -132,7 +132,7 @@ impl PilotContext<'_> {
     }
 }
 
-/// One aircraft's row as the Controls set flies it.
+/// One aircraft's row as the Pilots set flies it.
 struct PilotLane<'a> {
     pilot: Option<Pilot<'a>>,
     model: &'a FlightModel,

@@ -82,7 +82,7 @@ type StepRow<F> = (
 
 /// Steps every flying aircraft by dt: the whole RK4 (or RK2, Euler) per aircraft, over the
 /// dense table slices, in parallel chunks above the pool's threshold. Piloted aircraft get
-/// their u_k from their plan first, in the same pass (unless the Controls set has set it
+/// their u_k from their plan first, in the same pass (unless the Pilots set has set it
 /// already: [`controls_set_flies`]). Aircraft with a follower `F` have it follow the step,
 /// chunk by chunk right after it.
 pub fn integrate_fleet<F: StepFollower>(
@@ -117,7 +117,7 @@ pub fn integrate_fleet<F: StepFollower>(
 struct StepContext<'a, F: StepFollower> {
     clock: SimClock,
     models: &'a [FlightModel],
-    /// The plans that fly piloted aircraft in this pass (`None` when the Controls set did).
+    /// The plans that fly piloted aircraft in this pass (`None` when the Pilots set did).
     plans: Option<&'a [PlanEntry]>,
     settings: &'a F::Settings,
 }

@@ -6,7 +6,7 @@
 //! - [`dispersion`]: distributions, per-sample streams (ChaCha8, stream = sample index),
 //!   the Gaussian copula for correlations.
 //! - [`paths`]: dispersion paths into the aircraft definition and the fleet group.
-//! - [`outcomes`]: built-in and declared outcome metrics (tracked by `systems/montecarlo.rs`).
+//! - [`outcomes`]: built-in and declared outcome metrics (tracked by [`tracker`]).
 //! - [`study`]: checking a scene, building the samples, flying them.
 //! - [`stats`]: count, mean, std, min, percentiles (type 7), max.
 //! - [`files`]: `outcomes.csv`, `summary.json`, merging shards.

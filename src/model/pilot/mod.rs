@@ -1,8 +1,8 @@
 //! What drives the control inputs u: scheduled input signals and a simple autopilot.
 //! Pure functions of time, state, the air the aircraft flies in and the controller's own
-//! memory. The fleet applies them in the Motion set's pass, just before each aircraft's
-//! step (`crate::step::advance_all`), or, on observation ticks, in the Controls set
-//! (`systems/controls.rs`) so that the observed blocks see u_k: the same functions, the
+//! memory. The fleet applies them in the Step set's pass, just before each aircraft's
+//! step (`crate::step::advance_all`), or, on observation ticks, in the Pilots set
+//! (`systems/pilots.rs`) so that the observed blocks see u_k: the same functions, the
 //! same bits.
 
 pub mod autopilot;
