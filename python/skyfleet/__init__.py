@@ -151,12 +151,15 @@ def montecarlo(
     *,
     plots: bool = True,
     record: bool = True,
+    sampling: Optional[str] = None,
 ) -> StudyResult:
     """Flies the Monte Carlo study of a scene (its ``[monte_carlo]`` section), as
     ``skyfleet montecarlo``: ``samples`` and ``seed`` replace the scene's; the GIL is released
     while it flies. With ``out``, writes the CLI's files into that folder (outcomes.csv,
     summary.json, fan.json, plots/ unless ``plots=False``, watch.mcap unless ``record=False``).
+    ``sampling`` replaces the scene's sampling plan ("random", "sobol", "latin_hypercube"), as
+    ``--sampling``; ``summary["requirements"]`` holds the verdicts of the scene's requirements.
     """
     out_path = None if out is None else os.fspath(out)
-    raw = _skyfleet.montecarlo(os.fspath(scene), samples, seed, int(threads), out_path, plots, record)
+    raw = _skyfleet.montecarlo(os.fspath(scene), samples, seed, int(threads), out_path, plots, record, sampling)
     return StudyResult(raw, out_path)

@@ -60,5 +60,7 @@ def solve_condition(answer: str, aircraft: str, altitude_m: float, **condition: 
 def atmosphere(altitudes_m: List[float], machs: Optional[List[float]], geopotential: bool, tropopause: str) -> Dict[str, npt.NDArray[np.float64]]:
     """The columns of `skyfleet atmosphere`."""
 
-def montecarlo(scene: str, samples: Optional[int], seed: Optional[int], threads: int, out: Optional[str], plots: bool, record: bool) -> Dict[str, Any]:
+def montecarlo(
+    scene: str, samples: Optional[int], seed: Optional[int], threads: int, out: Optional[str], plots: bool, record: bool, sampling: Optional[str]
+) -> Dict[str, Any]:
     """The study's columns, sample, status, values and summary."""

@@ -27,7 +27,7 @@ use skyfleet::model::environment::TropopausePressure;
 use skyfleet::model::state::{CONTROL_COUNT, CONTROL_NAMES, STATE_COUNT, STATE_NAMES};
 use skyfleet::model::Controls;
 use skyfleet::montecarlo::study::status_name;
-use skyfleet::montecarlo::{RunOptions, Shard, plots};
+use skyfleet::montecarlo::{RunOptions, Shard, analysis_plots, plots};
 use skyfleet::record::{RecordingHandle, scene_recording};
 use skyfleet::scene;
 use skyfleet::systems::{Aircraft, ControlInputs, Fleet};
@@ -334,10 +334,12 @@ impl PyFleet {
 
 /// A Monte Carlo study as `skyfleet montecarlo` flies it: a dict with the outcome table's
 /// `columns` (input and outcome names), `sample` (u64), `status` (str), `values` (rows ×
-/// columns float64) and `summary` (summary.json as a dict). With `out`, writes the CLI's
-/// files there (outcomes.csv, summary.json, fan.json, plots/, watch.mcap).
+/// columns float64) and `summary` (summary.json as a dict, requirements included). With
+/// `out`, writes the CLI's files there (outcomes.csv, summary.json, fan.json, plots/,
+/// watch.mcap). `sampling` replaces the scene's plan (random, sobol, latin_hypercube).
 #[pyfunction]
-#[pyo3(signature = (scene, samples=None, seed=None, threads=1, out=None, plots=true, record=true))]
+#[pyo3(signature = (scene, samples=None, seed=None, threads=1, out=None, plots=true, record=true, sampling=None))]
+#[allow(clippy::too_many_arguments)]
 fn montecarlo<'py>(
     py: Python<'py>,
     scene: PathBuf,
@@ -347,10 +349,11 @@ fn montecarlo<'py>(
     out: Option<PathBuf>,
     plots: bool,
     record: bool,
+    sampling: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (table, summary) = py.detach(|| {
         guarded(|| {
-            let study = load_study(&scene, samples, seed)?;
+            let study = load_study(&scene, samples, seed, sampling.as_deref())?;
             let threads = check_threads("threads", threads)?;
             if let Some(folder) = &out {
                 std::fs::create_dir_all(folder).map_err(|e| format!("cannot create {}: {e}", folder.display()))?;
@@ -367,6 +370,7 @@ fn montecarlo<'py>(
                         let plots_folder = folder.join("plots");
                         plots::histograms(&table, &plots_folder).map_err(|e| e.to_string())?;
                         plots::fans(&results.fan, &plots_folder).map_err(|e| e.to_string())?;
+                        analysis_plots::analysis_plots(&table, &plots_folder).map_err(|e| e.to_string())?;
                     }
                     summary
                 }

@@ -72,3 +72,20 @@ def test_zero_samples_raise_the_cli_message():
     with pytest.raises(skyfleet.SkyfleetError) as error:
         skyfleet.montecarlo(STUDY, samples=0)
     assert str(error.value) == expected
+
+
+def test_a_sampling_plan_gives_the_cli_outcomes(tmp_path):
+    out = tmp_path / "cli"
+    run_cli("montecarlo", STUDY, "--samples", 16, "--seed", 3, "--sampling", "sobol", "--threads", 1, "--out", out, "--no-plots", "--no-record", "--quiet")
+    skyfleet.montecarlo(STUDY, samples=16, seed=3, sampling="sobol", out=tmp_path / "python", plots=False, record=False)
+    for name in ("outcomes.csv", "summary.json"):
+        assert (tmp_path / "python" / name).read_bytes() == (out / name).read_bytes(), name
+    random = skyfleet.montecarlo(STUDY, samples=16, seed=3)
+    assert (tmp_path / "python" / "outcomes.csv").read_text() != "" and not np.array_equal(random.values, skyfleet.montecarlo(STUDY, samples=16, seed=3, sampling="sobol").values)
+
+
+def test_an_unknown_sampling_plan_raises_the_cli_message():
+    expected = cli_error("montecarlo", STUDY, "--samples", 4, "--sampling", "halton", "--no-plots", "--no-record", "--quiet", "--out", "/tmp/skyfleet-never-written")
+    with pytest.raises(skyfleet.SkyfleetError) as error:
+        skyfleet.montecarlo(STUDY, samples=4, sampling="halton")
+    assert str(error.value) == expected

@@ -21,12 +21,17 @@ pub enum AnalysisError {
     NoEquilibrium(String),
 }
 
-/// Reads and checks a study scene with the size and seed given in place of the scene's
-/// (`skyfleet montecarlo --samples --seed`, `skyfleet.montecarlo`); errors are one line.
-pub fn load_study(scene: &std::path::Path, samples: Option<u64>, seed: Option<u64>) -> Result<crate::montecarlo::Study, String> {
+/// Reads and checks a study scene with the size, seed and sampling plan given in place of
+/// the scene's (`skyfleet montecarlo --samples --seed --sampling`, `skyfleet.montecarlo`);
+/// errors are one line.
+pub fn load_study(scene: &std::path::Path, samples: Option<u64>, seed: Option<u64>, sampling: Option<&str>) -> Result<crate::montecarlo::Study, String> {
     let loaded = crate::scene::load(scene).map_err(|e| e.to_string())?;
     let mut study = crate::montecarlo::Study::from_scene(loaded).map_err(|e| e.to_string())?;
     study.override_run(samples, seed).map_err(|e| e.to_string())?;
+    if let Some(plan) = sampling {
+        let plan = crate::montecarlo::sampling::SamplingPlan::parse(plan).map_err(|m| format!("--{m}"))?;
+        study.override_sampling(plan).map_err(|e| e.to_string())?;
+    }
     Ok(study)
 }
 
