@@ -227,13 +227,13 @@ impl integrator::LaneRates<LANES> for BatchRates<'_> {
 }
 
 /// Accepts `next` as the aircraft's state after the step, or stops it: diverged (not finite
-/// in every recorded type: [`is_recordable`]),
+/// in every recorded type: [`State::is_recordable`]),
 /// limit exceeded (Mach ≥ 1) or landed (interpolated to h = 0). Records new warnings.
 #[inline(always)]
 fn finish(next: &State, state: &mut State, health: &mut Health, dt_s: f64, time_s: f64) -> StepChange {
     let end_time_s = time_s + dt_s;
     let mut change = StepChange::default();
-    if !is_recordable(next) {
+    if !next.is_recordable() {
         return stop(health, FlightStatus::Diverged, end_time_s);
     }
     let geopotential_m = environment::geopotential_from_geometric_m(next.altitude_m);
@@ -254,13 +254,6 @@ fn finish(next: &State, state: &mut State, health: &mut Health, dt_s: f64, time_
     change.new_warnings = warnings & !health.warnings;
     health.warnings |= warnings;
     change
-}
-
-/// Whether every component of x is finite in every type it is recorded as (the fleet
-/// snapshot's float32 columns among them): a state past ±3.4·10³⁸ has diverged.
-#[inline(always)]
-fn is_recordable(x: &State) -> bool {
-    x.to_array().iter().all(|value| value.abs() <= f64::from(f32::MAX))
 }
 
 /// Marks the aircraft stopped with `status` at `time_s`.
