@@ -275,7 +275,7 @@ impl Study {
 
     fn fleet(&self, options: &RunOptions) -> Result<Fleet, MonteCarloError> {
         let simulation = &self.scene.file.simulation;
-        let mut config = FleetConfig { dt_s: simulation.dt_s, integrator: simulation.integrator, threads: options.threads, observe_every: 0, ..FleetConfig::default() };
+        let mut config = FleetConfig { threads: options.threads, ..spawn::fleet_config(&self.scene, 0) };
         if let Some((threshold, chunk)) = options.parallel {
             (config.parallel_threshold, config.chunk_size) = (threshold, chunk);
         }
