@@ -88,6 +88,12 @@ impl State {
         State::from_array(std::array::from_fn(|i| x[i] + scale * r[i]))
     }
 
+    /// True when every component is finite.
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        self.to_array().iter().all(|v| v.is_finite())
+    }
+
     /// True when every component is finite in every type it is recorded as (the fleet
     /// snapshot's float32 columns among them): within ±3.4·10³⁸, and so not NaN or infinite.
     #[inline]
