@@ -85,6 +85,68 @@ fn every_instruction_set_gives_the_scalar_bits() {
     }
 }
 
+/// Models that differ in their numbers (gathered into lanes) and in their equations' switches
+/// (a batch that mixes switches flies one by one).
+fn mixed_models() -> Vec<FlightModel> {
+    use skyfleet::model::aircraft::{BankKinematics, DragLift};
+    use skyfleet::model::environment::{GravityModel, TropopausePressure};
+    use skyfleet::model::propulsion::ThrustModel;
+    let transport = common::transport_definition();
+    let bizjet = common::aircraft("bizjet");
+    let mut switched = transport.clone();
+    switched.options.tail_q_term = true;
+    switched.options.downwash_mach_factor = true;
+    switched.options.drag_lift = DragLift::Wing;
+    switched.options.bank_kinematics = BankKinematics::Exact;
+    switched.options.environment.gravity = GravityModel::InverseSquare;
+    switched.options.environment.tropopause_pressure = TropopausePressure::Derived;
+    let mut turbofan = transport.clone();
+    turbofan.engine.thrust_model = ThrustModel::BartelYoungHowe { bypass_ratio: 5.0, variant: Default::default() };
+    [transport, bizjet, switched, turbofan].iter().map(common::model_of).collect()
+}
+
+#[test]
+fn mixed_fleets_give_every_aircraft_its_scalar_bits() {
+    let models = mixed_models();
+    assert!(models[0].batch_key() == models[1].batch_key(), "transport and bizjet share a batch (gathered constants)");
+    assert!(models[0].batch_key() != models[2].batch_key() && models[0].batch_key() != models[3].batch_key());
+    // Runs of 8 of one kind (16 transports, 8 bizjets, 8 switched, 8 turbofans: whole
+    // batches of each), then every kind interleaved (mixed batches).
+    let runs = [0, 0, 1, 2, 3].into_iter().flat_map(|kind| std::iter::repeat_n(kind, 8));
+    let kinds: Vec<usize> = runs.chain((0..40).map(|index| [0, 1, 0, 2, 3, 1][index % 6])).collect();
+    let run_fleet = |advance: &dyn Fn(&mut [(State, Controls, Health)], f64)| {
+        let mut fleet = fleet(&models[0]);
+        fleet.extend(fleet.clone());
+        fleet.truncate(kinds.len());
+        for index in 0..200 {
+            advance(&mut fleet, index as f64 * 0.01);
+        }
+        fleet
+    };
+    let scalar = run_fleet(&|fleet, time_s| {
+        for ((x, u, h), kind) in fleet.iter_mut().zip(&kinds) {
+            step::advance(&models[*kind], Integrator::Rk4, 0.01, time_s, x, u, h);
+        }
+    });
+    let flying = scalar.iter().filter(|(_, _, h)| h.status == FlightStatus::Flying).count();
+    assert!(flying > 60, "{flying} of {} still flying", scalar.len());
+    let by_kind = |kind: usize| scalar.iter().zip(&kinds).filter(|(_, k)| **k == kind).map(|((x, _, _), _)| x.airspeed_mps).sum::<f64>();
+    assert!(by_kind(0) != by_kind(2), "the switches change the flight");
+    for set in InstructionSet::ALL.into_iter().filter(|set| set.is_available()) {
+        let lanes = run_fleet(&|fleet, time_s| {
+            let lanes = fleet.iter_mut().zip(&kinds).map(|((state, controls, health), kind)| Lane {
+                model: &models[*kind],
+                state,
+                controls,
+                pilot: None,
+                health,
+            });
+            step::advance_all_on(set, Integrator::Rk4, 0.01, time_s, lanes);
+        });
+        assert_eq!(bits(&lanes), bits(&scalar), "{} kernel, mixed fleet", set.name());
+    }
+}
+
 #[test]
 fn environment_variable_choice_never_exceeds_the_cpu() {
     for request in [None, Some("baseline"), Some("avx2"), Some("avx512"), Some("nonsense")] {

@@ -15,7 +15,7 @@ use std::f64::consts::PI;
 use skyfleet::model::aero::{controls, downwash, drag, lift_distribution as ld, lift_slope};
 use skyfleet::model::airspeed::{self, SpeedSpec};
 use skyfleet::model::environment::{self as env, GravityModel, TropopausePressure};
-use skyfleet::model::propulsion::{self, EngineDefinition, ThrustModel};
+use skyfleet::model::propulsion::{self, EngineConstants, EngineDefinition, ThrustModel};
 use skyfleet::model::thrust_lapse::{self, LapseVariant};
 mod common;
 use common::{sig, sig9};
@@ -178,7 +178,7 @@ fn engine_characteristics() {
     rel(propulsion::fuel_flow_ratio(0.8), 2.4 * 0.8 - 1.4, 1e-12, "upper branch");
     rel(propulsion::speed_demand(propulsion::fuel_flow_ratio(w_switch)), w_switch, 1e-15, "omega_demand at switch");
     // k = Qmax a0/Xmax, 1.1k, 0.1k.
-    let engine = book_engine();
+    let engine = EngineConstants::new(&book_engine());
     let k = propulsion::ram_drag_constant(&engine);
     sig9(k, 0.587780525, "k");
     sig9(1.1 * k, 0.646558577, "1.1 k");
@@ -214,7 +214,7 @@ fn engine_thrust_and_physical_table() {
         [10000.0, 0.6, 0.6, 495.150472, 0.0345057437, 3329.15327, 15.7726844, 0.0619920522, 4752.0707],
         [10000.0, 0.6, 1.0, 9289.07931, 0.647331685, 14349.7986, 28.1655079, 0.206640174, 7920.11784],
     ];
-    let engine = book_engine();
+    let engine = EngineConstants::new(&book_engine());
     for [big_h, mach, w, n, ratio, x, q, f, rpm] in rows {
         let label = |s: &str| format!("H {big_h} M {mach} omega {w}: {s}");
         let atm = env::atmosphere_at_geopotential(big_h, TropopausePressure::Printed);
@@ -230,7 +230,7 @@ fn engine_thrust_and_physical_table() {
         let ram = phys.mass_flow_kgps * mach * atm.speed_of_sound_mps;
         rel(nett, phys.gross_thrust_n - ram, 1e-12, &label("N = X - QV"));
         // The propulsion block with three engines is three times one.
-        let three = EngineDefinition { count: 3, ..engine };
+        let three = EngineConstants::new(&EngineDefinition { count: 3, ..book_engine() });
         let block = propulsion::evaluate(
             &propulsion::PropulsionInputs {
                 speed: w,
@@ -249,7 +249,7 @@ fn engine_thrust_and_physical_table() {
 /// Integrates eq 1.37 with RK4 at dt = 1e-4 from ω0 under a fixed fuel demand, sampling at
 /// the given times.
 fn engine_step(f_demand: f64, omega0: f64, times: &[f64]) -> Vec<f64> {
-    let engine = book_engine();
+    let engine = EngineConstants::new(&book_engine());
     let demand = propulsion::speed_demand(f_demand);
     let rate = |w: f64| propulsion::engine_speed_rate(demand, w, &engine);
     let dt = 1e-4;

@@ -101,7 +101,7 @@ fn definition_matches_spec_aircraft() {
     rel(a.wing_chord_m, 3.44601219, 5e-9, "c_W");
     rel(a.tail_aspect_ratio, 4.0, 1e-15, "A_T");
     rel(a.tail_behind_cg_m, 13.5, 1e-15, "l_T");
-    assert_eq!(model.engine.count, 3);
+    assert_eq!(model.engine.count, 3.0);
     // Tail volume coefficient V̄_T = l_T S_T/(S_W c_W) = 0.990.
     rel(a.tail_behind_cg_m * a.tail_area_m2 / (a.wing_area_m2 * a.wing_chord_m), 0.990, 5e-4, "tail volume");
 }

@@ -5,7 +5,7 @@
 //! The state integrates *geometric* altitude h (eq 1.9); every atmosphere call converts it
 //! to *geopotential* H first (eq 1.12, SPEC_NOTES §0 #11).
 
-use crate::maths::{self, lanes::LANES};
+use crate::maths::{F64s, Real, lanes::LANES};
 
 /// Table 1.1: ISA nominal Earth radius for the geopotential conversion, m.
 /// (This is the ISA's 6 356 766 m, not the mean radius the text mentions.)
@@ -78,38 +78,50 @@ pub struct EnvironmentOptions {
 }
 
 /// The static air at one altitude with the referred ratios of eqs 1.16–1.17.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Atmosphere {
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Atmosphere<R = f64> {
     /// Geopotential altitude H the state was evaluated at, m.
-    pub geopotential_altitude_m: f64,
+    pub geopotential_altitude_m: R,
     /// Static temperature T, K (eq 1.10).
-    pub temperature_k: f64,
+    pub temperature_k: R,
     /// Static pressure P, Pa (eq 1.14).
-    pub pressure_pa: f64,
+    pub pressure_pa: R,
     /// Density ρ = P/(R T), kg/m³ (eq 1.13).
-    pub density_kgpm3: f64,
+    pub density_kgpm3: R,
     /// Speed of sound a = √(γ R T), m/s (eq 1.15).
-    pub speed_of_sound_mps: f64,
+    pub speed_of_sound_mps: R,
     /// Relative pressure δ = P/P0 (eq 1.16).
-    pub delta_rel: f64,
+    pub delta_rel: R,
     /// Relative temperature θ = T/T0 (eq 1.16).
-    pub theta_rel: f64,
+    pub theta_rel: R,
     /// Relative density σ = ρ/ρ0 = δ/θ (eq 1.17).
-    pub sigma_rel: f64,
+    pub sigma_rel: R,
 }
 
 /// Outputs of the Flight Environment block (Table 1.2: δ, θ, ρ, g).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EnvironmentOutputs {
-    pub atmosphere: Atmosphere,
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnvironmentOutputs<R = f64> {
+    pub atmosphere: Atmosphere<R>,
     /// Gravitational acceleration g used in eq 1.7, m/s².
-    pub gravity_mps2: f64,
+    pub gravity_mps2: R,
 }
 
+crate::lane_accessor!(Atmosphere {
+    geopotential_altitude_m,
+    temperature_k,
+    pressure_pa,
+    density_kgpm3,
+    speed_of_sound_mps,
+    delta_rel,
+    theta_rel,
+    sigma_rel,
+});
+crate::lane_accessor!(EnvironmentOutputs { atmosphere, gravity_mps2 });
+
 /// Eq 1.12: geopotential altitude H = r0 h/(r0 + h) from geometric h, both in m.
-#[inline]
-pub fn geopotential_from_geometric_m(geometric_m: f64) -> f64 {
-    EARTH_RADIUS_M * geometric_m / (EARTH_RADIUS_M + geometric_m)
+#[inline(always)]
+pub fn geopotential_from_geometric_m<R: Real>(geometric_m: R) -> R {
+    geometric_m * EARTH_RADIUS_M / (geometric_m + EARTH_RADIUS_M)
 }
 
 /// Eq 1.12 inverse: geometric altitude h = r0 H/(r0 − H) from geopotential H, both in m.
@@ -119,98 +131,81 @@ pub fn geometric_from_geopotential_m(geopotential_m: f64) -> f64 {
 }
 
 /// Gravity at geometric height h for the chosen model, m/s² (SPEC_NOTES §3).
-#[inline]
-pub fn gravity_mps2(geometric_m: f64, model: GravityModel) -> f64 {
+#[inline(always)]
+pub fn gravity_mps2<R: Real>(geometric_m: R, model: GravityModel) -> R {
     match model {
-        GravityModel::Constant => G0_MPS2,
+        GravityModel::Constant => R::splat(G0_MPS2),
         GravityModel::InverseSquare => {
-            let ratio = EARTH_RADIUS_M / (EARTH_RADIUS_M + geometric_m);
-            G0_MPS2 * ratio * ratio
+            let ratio = R::splat(EARTH_RADIUS_M) / (geometric_m + EARTH_RADIUS_M);
+            ratio * G0_MPS2 * ratio
         }
     }
 }
 
 /// Eq 1.10: ISA temperature at geopotential H, K: max(T0 + L01 H, T1).
-#[inline]
-pub fn temperature_k(geopotential_m: f64) -> f64 {
-    (T0_K + LAPSE_K_PER_M * geopotential_m).max(T1_K)
+#[inline(always)]
+pub fn temperature_k<R: Real>(geopotential_m: R) -> R {
+    (geopotential_m * LAPSE_K_PER_M + T0_K).max(R::splat(T1_K))
 }
 
 /// Eq 1.14's transcendental factor at geopotential H: θ^5.2559 in the troposphere
 /// (H ≤ 11 km, as exp(5.2559 ln θ): the same value to a few ulp at half the cost of powf),
 /// exp[−g0 (H − 11 000)/(R T1)] in the stratosphere. P = P0·factor, respectively P1·factor.
+/// The layer is a select between the two arguments of one exp (ln 1 = 0 above 11 km).
 #[inline(always)]
-pub fn pressure_factor(geopotential_m: f64) -> f64 {
-    if geopotential_m <= TROPOPAUSE_M {
-        maths::exp(TROPO_EXPONENT * maths::ln(1.0 + LAPSE_OVER_T0_PER_M * geopotential_m))
-    } else {
-        maths::exp(-STRATO_SCALE_PER_M * (geopotential_m - TROPOPAUSE_M))
-    }
-}
-
-/// [`pressure_factor`] of [`LANES`] altitudes at once, lane by lane bit-identical to it: the
-/// branch becomes a select between the two arguments of one exp.
-#[inline(always)]
-pub fn pressure_factor_lanes(geopotential_m: &[f64; LANES]) -> [f64; LANES] {
-    let mut theta = [1.0; LANES];
-    for lane in 0..LANES {
-        if geopotential_m[lane] <= TROPOPAUSE_M {
-            theta[lane] = 1.0 + LAPSE_OVER_T0_PER_M * geopotential_m[lane];
-        }
-    }
-    let ln_theta = maths::lanes::ln(&theta);
-    let mut exponent = [0.0; LANES];
-    for lane in 0..LANES {
-        let troposphere = geopotential_m[lane] <= TROPOPAUSE_M;
-        let stratosphere = -STRATO_SCALE_PER_M * (geopotential_m[lane] - TROPOPAUSE_M);
-        exponent[lane] = if troposphere { TROPO_EXPONENT * ln_theta[lane] } else { stratosphere };
-    }
-    maths::lanes::exp(&exponent)
+pub fn pressure_factor<R: Real>(geopotential_m: R) -> R {
+    let troposphere = geopotential_m.le(R::splat(TROPOPAUSE_M));
+    let theta = R::select(troposphere, geopotential_m * LAPSE_OVER_T0_PER_M + 1.0, R::splat(1.0));
+    let stratosphere_exponent = (geopotential_m - TROPOPAUSE_M) * -STRATO_SCALE_PER_M;
+    R::select(troposphere, theta.ln() * TROPO_EXPONENT, stratosphere_exponent).exp()
 }
 
 /// Eq 1.14: ISA pressure at geopotential H from its [`pressure_factor`], Pa.
 #[inline(always)]
-pub fn pressure_from_factor_pa(geopotential_m: f64, tropopause: TropopausePressure, factor: f64) -> f64 {
-    if geopotential_m <= TROPOPAUSE_M {
-        P0_PA * factor
-    } else {
-        let p1 = match tropopause {
-            TropopausePressure::Printed => P1_PA,
-            TropopausePressure::Derived => derived_tropopause_pressure_pa(),
-        };
-        p1 * factor
-    }
+pub fn pressure_from_factor_pa<R: Real>(geopotential_m: R, tropopause: TropopausePressure, factor: R) -> R {
+    let p1 = match tropopause {
+        TropopausePressure::Printed => P1_PA,
+        TropopausePressure::Derived => derived_tropopause_pressure_pa(),
+    };
+    R::select(geopotential_m.le(R::splat(TROPOPAUSE_M)), factor * P0_PA, factor * p1)
 }
 
 /// Eq 1.14: ISA pressure at geopotential H, Pa. Troposphere (H ≤ 11 km):
 /// P0 (T/T0)^(−g0/(R L01)); stratosphere: P1 exp[−g0 (H − 11 000)/(R T1)].
 #[inline(always)]
-pub fn pressure_pa(geopotential_m: f64, tropopause: TropopausePressure) -> f64 {
+pub fn pressure_pa<R: Real>(geopotential_m: R, tropopause: TropopausePressure) -> R {
     pressure_from_factor_pa(geopotential_m, tropopause, pressure_factor(geopotential_m))
 }
 
 /// What the Flight Environment block needs of the altitude before it runs: the geopotential
 /// H (eq 1.12) and the transcendental pressure factor (eq 1.14). Computed ahead of the
 /// blocks so that a batch of aircraft can evaluate it in vector lanes.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AltitudeTerms {
-    pub geopotential_m: f64,
-    pub pressure_factor: f64,
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AltitudeTerms<R = f64> {
+    pub geopotential_m: R,
+    pub pressure_factor: R,
 }
 
-impl AltitudeTerms {
+impl<R: Real> AltitudeTerms<R> {
     #[inline(always)]
-    pub fn new(geometric_m: f64) -> Self {
+    pub fn new(geometric_m: R) -> Self {
         let geopotential_m = geopotential_from_geometric_m(geometric_m);
         AltitudeTerms { geopotential_m, pressure_factor: pressure_factor(geopotential_m) }
     }
+}
 
-    /// The terms of [`LANES`] altitudes, lane by lane bit-identical to [`Self::new`].
+impl AltitudeTerms<F64s> {
+    /// The terms of lane `lane`.
     #[inline(always)]
-    pub fn for_lanes(geometric_m: &[f64; LANES]) -> [Self; LANES] {
-        let geopotential_m: [f64; LANES] = std::array::from_fn(|lane| geopotential_from_geometric_m(geometric_m[lane]));
-        let factor = pressure_factor_lanes(&geopotential_m);
-        std::array::from_fn(|lane| AltitudeTerms { geopotential_m: geopotential_m[lane], pressure_factor: factor[lane] })
+    pub fn lane(&self, lane: usize) -> AltitudeTerms {
+        AltitudeTerms { geopotential_m: self.geopotential_m.lane(lane), pressure_factor: self.pressure_factor.lane(lane) }
+    }
+
+    /// The terms of [`LANES`] altitudes, lane by lane bit-identical to [`AltitudeTerms::new`].
+    #[inline(always)]
+    pub fn for_lanes(geometric_m: &[f64; LANES]) -> [AltitudeTerms; LANES] {
+        let terms = AltitudeTerms::new(F64s(*geometric_m));
+        std::array::from_fn(|lane| terms.lane(lane))
     }
 }
 
@@ -222,16 +217,16 @@ pub fn derived_tropopause_pressure_pa() -> f64 {
 /// Eqs 1.10–1.17 at a geopotential altitude. The caller guarantees 0 ≤ H ≤ 20 km; outside,
 /// the formulas are evaluated as they stand (the engine flags validity separately).
 #[inline(always)]
-pub fn atmosphere_at_geopotential(geopotential_m: f64, tropopause: TropopausePressure) -> Atmosphere {
+pub fn atmosphere_at_geopotential<R: Real>(geopotential_m: R, tropopause: TropopausePressure) -> Atmosphere<R> {
     atmosphere_with_factor(geopotential_m, tropopause, pressure_factor(geopotential_m))
 }
 
 /// [`atmosphere_at_geopotential`] with eq 1.14's factor already evaluated.
 #[inline(always)]
-pub fn atmosphere_with_factor(geopotential_m: f64, tropopause: TropopausePressure, pressure_factor: f64) -> Atmosphere {
+pub fn atmosphere_with_factor<R: Real>(geopotential_m: R, tropopause: TropopausePressure, pressure_factor: R) -> Atmosphere<R> {
     let temperature_k = temperature_k(geopotential_m);
     let pressure_pa = pressure_from_factor_pa(geopotential_m, tropopause, pressure_factor);
-    let density_kgpm3 = pressure_pa / (R_AIR * temperature_k);
+    let density_kgpm3 = pressure_pa / (temperature_k * R_AIR);
     let theta_rel = relative_temperature(temperature_k);
     let delta_rel = relative_pressure(pressure_pa);
     Atmosphere {
@@ -239,41 +234,47 @@ pub fn atmosphere_with_factor(geopotential_m: f64, tropopause: TropopausePressur
         temperature_k,
         pressure_pa,
         density_kgpm3,
-        speed_of_sound_mps: (GAMMA_AIR * R_AIR * temperature_k).sqrt(),
+        speed_of_sound_mps: speed_of_sound_mps(temperature_k),
         delta_rel,
         theta_rel,
         sigma_rel: relative_density(density_kgpm3),
     }
 }
 
+/// Eq 1.15: speed of sound a = √(γ R T), m/s.
+#[inline(always)]
+pub fn speed_of_sound_mps<R: Real>(temperature_k: R) -> R {
+    (temperature_k * (GAMMA_AIR * R_AIR)).sqrt()
+}
+
 /// Eq 1.16: θ = T/T0 (a multiply by 1/T0).
 #[inline(always)]
-pub fn relative_temperature(temperature_k: f64) -> f64 {
+pub fn relative_temperature<R: Real>(temperature_k: R) -> R {
     temperature_k * INVERSE_T0
 }
 
 /// Eq 1.16: δ = P/P0 (a multiply by 1/P0).
 #[inline(always)]
-pub fn relative_pressure(pressure_pa: f64) -> f64 {
+pub fn relative_pressure<R: Real>(pressure_pa: R) -> R {
     pressure_pa * INVERSE_P0
 }
 
 /// Eq 1.17: σ = ρ/ρ0, equal to δ/θ with ρ0 = P0/(R T0); a multiply, not a divide.
 #[inline(always)]
-pub fn relative_density(density_kgpm3: f64) -> f64 {
+pub fn relative_density<R: Real>(density_kgpm3: R) -> R {
     density_kgpm3 * INVERSE_RHO0
 }
 
 /// The Flight Environment block: geometric altitude h (the state) → atmosphere and g.
 /// SPEC_NOTES §4 step 1.
 #[inline(always)]
-pub fn evaluate(geometric_m: f64, options: &EnvironmentOptions) -> EnvironmentOutputs {
+pub fn evaluate<R: Real>(geometric_m: R, options: &EnvironmentOptions) -> EnvironmentOutputs<R> {
     evaluate_with(geometric_m, &AltitudeTerms::new(geometric_m), options)
 }
 
 /// [`evaluate`] with the altitude's terms already computed.
 #[inline(always)]
-pub fn evaluate_with(geometric_m: f64, terms: &AltitudeTerms, options: &EnvironmentOptions) -> EnvironmentOutputs {
+pub fn evaluate_with<R: Real>(geometric_m: R, terms: &AltitudeTerms<R>, options: &EnvironmentOptions) -> EnvironmentOutputs<R> {
     EnvironmentOutputs {
         atmosphere: atmosphere_with_factor(terms.geopotential_m, options.tropopause_pressure, terms.pressure_factor),
         gravity_mps2: gravity_mps2(geometric_m, options.gravity),
@@ -281,7 +282,7 @@ pub fn evaluate_with(geometric_m: f64, terms: &AltitudeTerms, options: &Environm
 }
 
 /// Eq 1.15: Mach number M_N = V/a.
-#[inline]
-pub fn mach_number(true_airspeed_mps: f64, speed_of_sound_mps: f64) -> f64 {
+#[inline(always)]
+pub fn mach_number<R: Real>(true_airspeed_mps: R, speed_of_sound_mps: R) -> R {
     true_airspeed_mps / speed_of_sound_mps
 }

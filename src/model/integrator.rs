@@ -4,6 +4,7 @@
 //! of aircraft [`FlightModel::derivative_with_terms`] with the terms computed in lanes), so
 //! the blocks run in the same order at every stage (SPEC_NOTES §4).
 
+use crate::maths::Real;
 use crate::{Controls, FlightModel, State};
 
 /// Which explicit integrator advances the state.
@@ -34,73 +35,58 @@ impl Integrator {
     #[inline]
     pub fn step(self, model: &FlightModel, state: &State, controls: &Controls, dt_s: f64) -> State {
         let prepared = model.prepare(controls);
-        step_with(self, state, dt_s, |x| model.derivative_prepared(x, &prepared))
+        step_with(self, state, dt_s, |x: &State| model.derivative_prepared(x, &prepared))
     }
 }
 
 /// One step of `method` for any derivative function (also used on known solutions in tests).
 #[inline]
 pub fn step_with(method: Integrator, x: &State, dt: f64, rate: impl FnMut(&State) -> State) -> State {
-    let [next] = step_lanes(method, &[*x], dt, &mut OneLane(rate));
-    next
+    step_generic(method, x, dt, &mut Closure(rate))
 }
 
-/// The derivatives of `N` independent states: one stage of [`step_lanes`]. A trait with an
+/// The derivative of a state of any width: one stage of [`step_generic`]. A trait with an
 /// always-inlined method rather than a closure, so that the stage's code is compiled into
 /// the caller, with the caller's instruction set (the fleet kernel's vector lanes).
-pub trait LaneRates<const N: usize> {
-    fn rates(&mut self, x: &[State; N]) -> [State; N];
+pub trait Rates<R: Real> {
+    fn rates(&mut self, x: &State<R>) -> State<R>;
 }
 
-/// A scalar derivative function as a one-lane [`LaneRates`].
-struct OneLane<F>(F);
+/// A derivative function as [`Rates`].
+struct Closure<F>(F);
 
-impl<F: FnMut(&State) -> State> LaneRates<1> for OneLane<F> {
+impl<R: Real, F: FnMut(&State<R>) -> State<R>> Rates<R> for Closure<F> {
     #[inline(always)]
-    fn rates(&mut self, x: &[State; 1]) -> [State; 1] {
-        [(self.0)(&x[0])]
+    fn rates(&mut self, x: &State<R>) -> State<R> {
+        (self.0)(x)
     }
 }
 
-/// One step of `method` for `N` independent states at once, each lane with exactly the
-/// arithmetic of [`step_with`] (which is this with one lane): the fleet kernel evaluates
-/// every stage for a batch, so the stage's transcendental functions run in vector lanes.
+/// One step of `method` over states of any width: one aircraft (`State`) or a batch in
+/// vector lanes (`State<F64s>`), each lane with exactly the arithmetic of the one-aircraft
+/// step.
 #[inline(always)]
-pub fn step_lanes<const N: usize>(method: Integrator, x: &[State; N], dt: f64, rate: &mut impl LaneRates<N>) -> [State; N] {
+pub fn step_generic<R: Real>(method: Integrator, x: &State<R>, dt: f64, rate: &mut impl Rates<R>) -> State<R> {
     match method {
-        Integrator::Euler => combine(x, &rate.rates(x), dt),
+        Integrator::Euler => x.add_scaled(&rate.rates(x), dt),
         Integrator::Rk2 => {
             let k1 = rate.rates(x);
-            let k2 = rate.rates(&combine(x, &k1, dt));
-            combine(&combine(x, &k1, 0.5 * dt), &k2, 0.5 * dt)
+            let k2 = rate.rates(&x.add_scaled(&k1, dt));
+            x.add_scaled(&k1, 0.5 * dt).add_scaled(&k2, 0.5 * dt)
         }
         Integrator::Rk4 => {
             let k1 = rate.rates(x);
-            let k2 = rate.rates(&combine(x, &k1, 0.5 * dt));
-            let k3 = rate.rates(&combine(x, &k2, 0.5 * dt));
-            let k4 = rate.rates(&combine(x, &k3, dt));
-            let mut next = *x;
-            for lane in 0..N {
-                next[lane] = rk4_combination(&x[lane], &k1[lane], &k2[lane], &k3[lane], &k4[lane], dt);
-            }
-            next
+            let k2 = rate.rates(&x.add_scaled(&k1, 0.5 * dt));
+            let k3 = rate.rates(&x.add_scaled(&k2, 0.5 * dt));
+            let k4 = rate.rates(&x.add_scaled(&k3, dt));
+            rk4_combination(x, &k1, &k2, &k3, &k4, dt)
         }
     }
-}
-
-/// x + h k, lane by lane.
-#[inline(always)]
-fn combine<const N: usize>(x: &[State; N], k: &[State; N], h: f64) -> [State; N] {
-    let mut out = *x;
-    for lane in 0..N {
-        out[lane] = x[lane].add_scaled(&k[lane], h);
-    }
-    out
 }
 
 /// x + dt/6 (k1 + 2 (k2 + k3) + k4).
 #[inline(always)]
-fn rk4_combination(x: &State, k1: &State, k2: &State, k3: &State, k4: &State, dt: f64) -> State {
+fn rk4_combination<R: Real>(x: &State<R>, k1: &State<R>, k2: &State<R>, k3: &State<R>, k4: &State<R>, dt: f64) -> State<R> {
     let (x0, a, b, c, d) = (x.to_array(), k1.to_array(), k2.to_array(), k3.to_array(), k4.to_array());
-    State::from_array(std::array::from_fn(|i| x0[i] + dt / 6.0 * (a[i] + 2.0 * (b[i] + c[i]) + d[i])))
+    State::from_array(std::array::from_fn(|i| x0[i] + (a[i] + (b[i] + c[i]) * 2.0 + d[i]) * (dt / 6.0)))
 }

@@ -51,6 +51,6 @@ pub mod trim;
 pub mod scene;
 
 pub use aircraft::{AircraftDefinition, AircraftError};
-pub use flight_model::{Evaluation, FlightEnvironment, FlightModel, Outputs, Physics, PhysicsLanes, PreparedControls, StateTerms};
+pub use flight_model::{BatchKey, Evaluation, FlightEnvironment, FlightModel, Outputs, Physics, PhysicsLanes, PreparedControls, StateTerms};
 pub use motion::Interface;
 pub use state::{Controls, State};

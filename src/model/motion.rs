@@ -4,28 +4,28 @@
 //! Sign conventions of SPEC_NOTES §1: γ2 > 0 climbs, γ1 > 0 is right wing down, h is up.
 
 use super::aircraft::BankKinematics;
-use crate::maths::{self, lanes::LANES};
-use super::propulsion::{self, EngineDefinition};
+use crate::maths::{F64s, Real, lanes::LANES};
+use super::propulsion::{self, EngineConstants};
 use super::state::State;
 
 /// The physics/dynamics interface v of eqs 1.80–1.81: everything H needs besides x.
 /// (SPEC_NOTES §2.10: v = (L, D, M, K, N, g) plus ω_d, so that H has no direct u dependence.)
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Interface {
+pub struct Interface<R = f64> {
     /// L, N.
-    pub lift_n: f64,
+    pub lift_n: R,
     /// D, N.
-    pub drag_n: f64,
+    pub drag_n: R,
     /// M, pitching moment, N·m.
-    pub pitching_moment_nm: f64,
+    pub pitching_moment_nm: R,
     /// K, rolling moment, N·m.
-    pub rolling_moment_nm: f64,
+    pub rolling_moment_nm: R,
     /// N, total nett thrust, N.
-    pub thrust_n: f64,
+    pub thrust_n: R,
     /// g, m/s².
-    pub gravity_mps2: f64,
+    pub gravity_mps2: R,
     /// ω_d, the engine speed demand of eq 1.36.
-    pub engine_speed_demand: f64,
+    pub engine_speed_demand: R,
 }
 
 /// Number of entries of v.
@@ -55,17 +55,34 @@ impl Interface {
 /// Mass properties and kinematic options of the Motion block. Built by [`MotionConstants::new`]
 /// so the reciprocals the step multiplies by always match m, J1 and J2.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MotionConstants {
+pub struct MotionConstants<R = f64> {
     /// m, kg.
-    pub mass_kg: f64,
+    pub mass_kg: R,
     /// J1, kg·m².
-    pub roll_inertia_kgm2: f64,
+    pub roll_inertia_kgm2: R,
     /// J2, kg·m².
-    pub pitch_inertia_kgm2: f64,
+    pub pitch_inertia_kgm2: R,
     pub bank_kinematics: BankKinematics,
-    inverse_mass: f64,
-    inverse_roll_inertia: f64,
-    inverse_pitch_inertia: f64,
+    inverse_mass: R,
+    inverse_roll_inertia: R,
+    inverse_pitch_inertia: R,
+}
+
+impl MotionConstants<F64s> {
+    /// The mass properties of a batch, one aircraft per lane; they share the bank kinematics.
+    #[inline(always)]
+    pub fn gather(constants: [&MotionConstants; LANES]) -> Self {
+        let lanes = |value: fn(&MotionConstants) -> f64| F64s::from_fn(|lane| value(constants[lane]));
+        MotionConstants {
+            mass_kg: lanes(|c| c.mass_kg),
+            roll_inertia_kgm2: lanes(|c| c.roll_inertia_kgm2),
+            pitch_inertia_kgm2: lanes(|c| c.pitch_inertia_kgm2),
+            bank_kinematics: constants[0].bank_kinematics,
+            inverse_mass: lanes(|c| c.inverse_mass),
+            inverse_roll_inertia: lanes(|c| c.inverse_roll_inertia),
+            inverse_pitch_inertia: lanes(|c| c.inverse_pitch_inertia),
+        }
+    }
 }
 
 impl MotionConstants {
@@ -83,39 +100,23 @@ impl MotionConstants {
 }
 
 /// sin and cos of the three flight-path angles, computed once per evaluation.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FlightPathTrig {
-    pub sin_bank: f64,
-    pub cos_bank: f64,
-    pub sin_path: f64,
-    pub cos_path: f64,
-    pub sin_heading: f64,
-    pub cos_heading: f64,
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlightPathTrig<R = f64> {
+    pub sin_bank: R,
+    pub cos_bank: R,
+    pub sin_path: R,
+    pub cos_path: R,
+    pub sin_heading: R,
+    pub cos_heading: R,
 }
 
-impl FlightPathTrig {
+impl<R: Real> FlightPathTrig<R> {
     #[inline(always)]
-    pub fn new(state: &State) -> Self {
-        let (sin_bank, cos_bank) = maths::sin_cos(state.bank_rad);
-        let (sin_path, cos_path) = maths::sin_cos(state.flight_path_rad);
-        let (sin_heading, cos_heading) = maths::sin_cos(state.heading_rad);
+    pub fn new(state: &State<R>) -> Self {
+        let (sin_bank, cos_bank) = state.bank_rad.sin_cos();
+        let (sin_path, cos_path) = state.flight_path_rad.sin_cos();
+        let (sin_heading, cos_heading) = state.heading_rad.sin_cos();
         Self { sin_bank, cos_bank, sin_path, cos_path, sin_heading, cos_heading }
-    }
-
-    /// The trigonometry of [`LANES`] states, lane by lane bit-identical to [`Self::new`].
-    #[inline(always)]
-    pub fn for_lanes(states: &[State; LANES]) -> [Self; LANES] {
-        let (sin_bank, cos_bank) = maths::lanes::sin_cos(&std::array::from_fn(|lane| states[lane].bank_rad));
-        let (sin_path, cos_path) = maths::lanes::sin_cos(&std::array::from_fn(|lane| states[lane].flight_path_rad));
-        let (sin_heading, cos_heading) = maths::lanes::sin_cos(&std::array::from_fn(|lane| states[lane].heading_rad));
-        std::array::from_fn(|lane| Self {
-            sin_bank: sin_bank[lane],
-            cos_bank: cos_bank[lane],
-            sin_path: sin_path[lane],
-            cos_path: cos_path[lane],
-            sin_heading: sin_heading[lane],
-            cos_heading: cos_heading[lane],
-        })
     }
 }
 
@@ -123,39 +124,39 @@ impl FlightPathTrig {
 /// α̇ = q − γ̇ (eq 1.8) and γ̇ = L/(mV) − g cγ1 cγ2/V (eqs 1.6–1.7):
 /// α̇ = [q − L0/(mV) + g cγ1 cγ2/V] / [1 + L_α̇/(mV)], rad/s.
 #[inline(always)]
-pub fn alpha_dot_closed_form(
-    pitch_rate_radps: f64,
-    lift_no_lag_n: f64,
-    lift_per_alpha_dot: f64,
-    mass_kg: f64,
-    gravity_mps2: f64,
-    inverse_airspeed: f64,
-    trig: &FlightPathTrig,
-) -> f64 {
+pub fn alpha_dot_closed_form<R: Real>(
+    pitch_rate_radps: R,
+    lift_no_lag_n: R,
+    lift_per_alpha_dot: R,
+    mass_kg: R,
+    gravity_mps2: R,
+    inverse_airspeed: R,
+    trig: &FlightPathTrig<R>,
+) -> R {
     let inverse_mass_airspeed = inverse_airspeed / mass_kg;
     let numerator =
         pitch_rate_radps - lift_no_lag_n * inverse_mass_airspeed + gravity_mps2 * trig.cos_bank * trig.cos_path * inverse_airspeed;
-    numerator / (1.0 + lift_per_alpha_dot * inverse_mass_airspeed)
+    numerator / (lift_per_alpha_dot * inverse_mass_airspeed + 1.0)
 }
 
 /// Eq 1.6: γ̇ = γ̇2 cos γ1 + γ̇3 cos γ2 sin γ1, the pitch-plane flight-path rate.
-#[inline]
-pub fn pitch_plane_path_rate(path_rate: f64, heading_rate: f64, trig: &FlightPathTrig) -> f64 {
+#[inline(always)]
+pub fn pitch_plane_path_rate<R: Real>(path_rate: R, heading_rate: R, trig: &FlightPathTrig<R>) -> R {
     path_rate * trig.cos_bank + heading_rate * trig.cos_path * trig.sin_bank
 }
 
 /// The dynamics H (eq 1.81): ẋ from v and x. Eqs 1.7–1.9 (1.9 corrected) and 1.37.
 #[inline(always)]
-pub fn state_derivative(
-    constants: &MotionConstants,
-    engine: &EngineDefinition,
-    v: &Interface,
-    x: &State,
-    trig: &FlightPathTrig,
-) -> State {
+pub fn state_derivative<R: Real>(
+    constants: &MotionConstants<R>,
+    engine: &EngineConstants<R>,
+    v: &Interface<R>,
+    x: &State<R>,
+    trig: &FlightPathTrig<R>,
+) -> State<R> {
     let airspeed = x.airspeed_mps;
     let inverse_mass = constants.inverse_mass;
-    let inverse_airspeed = 1.0 / airspeed;
+    let inverse_airspeed = R::splat(1.0) / airspeed;
     let g = v.gravity_mps2;
     // Eq 1.7.
     let airspeed_rate = (v.thrust_n - v.drag_n) * inverse_mass - g * trig.sin_path;
@@ -184,3 +185,13 @@ pub fn state_derivative(
         engine_speed: propulsion::engine_speed_rate(v.engine_speed_demand, x.engine_speed, engine),
     }
 }
+
+crate::lane_accessor!(Interface {
+    lift_n,
+    drag_n,
+    pitching_moment_nm,
+    rolling_moment_nm,
+    thrust_n,
+    gravity_mps2,
+    engine_speed_demand,
+});

@@ -1,6 +1,12 @@
 //! The state vector x and input vector u of the Simple Flight Model (eqs 1.1–1.9, 1.36).
 //!
 //! x = [V, γ1, γ2, γ3, p, q, α, e, n, h, ω], u = [f, δ_T, δ_A, δ_F]. SI units, radians.
+//!
+//! Both are generic over the number type ([`Real`]): `State` is one aircraft's x,
+//! `State<F64s>` the x of a batch of [`LANES`] aircraft, one per lane.
+
+use crate::maths::lanes::LANES;
+use crate::maths::{F64s, Real};
 
 /// Number of states in x.
 pub const STATE_COUNT: usize = 11;
@@ -18,35 +24,35 @@ pub const CONTROL_NAMES: [&str; CONTROL_COUNT] = ["f", "delta_T_rad", "delta_A_r
 /// The state x. The same layout holds the derivative ẋ (each field then per second).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
-pub struct State {
+pub struct State<R = f64> {
     /// V: true airspeed, m/s.
-    pub airspeed_mps: f64,
+    pub airspeed_mps: R,
     /// γ1: bank angle about the velocity vector, rad (> 0 right wing down).
-    pub bank_rad: f64,
+    pub bank_rad: R,
     /// γ2: flight-path angle, rad (> 0 climbing).
-    pub flight_path_rad: f64,
+    pub flight_path_rad: R,
     /// γ3: heading (track) angle from North towards East, rad.
-    pub heading_rad: f64,
+    pub heading_rad: R,
     /// p: roll rate about the velocity vector, rad/s.
-    pub roll_rate_radps: f64,
+    pub roll_rate_radps: R,
     /// q: pitch rate, rad/s.
-    pub pitch_rate_radps: f64,
+    pub pitch_rate_radps: R,
     /// α: angle of attack, rad.
-    pub alpha_rad: f64,
+    pub alpha_rad: R,
     /// e: East position in the local flat-Earth frame, m.
-    pub east_m: f64,
+    pub east_m: R,
     /// n: North position, m.
-    pub north_m: f64,
+    pub north_m: R,
     /// h: geometric altitude, up, m.
-    pub altitude_m: f64,
+    pub altitude_m: R,
     /// ω: referred engine speed, nondimensional (Ω/(Ω_max √θ)).
-    pub engine_speed: f64,
+    pub engine_speed: R,
 }
 
-impl State {
+impl<R: Real> State<R> {
     /// x as an array in the chapter's order.
-    #[inline]
-    pub fn to_array(&self) -> [f64; STATE_COUNT] {
+    #[inline(always)]
+    pub fn to_array(&self) -> [R; STATE_COUNT] {
         [
             self.airspeed_mps,
             self.bank_rad,
@@ -63,8 +69,8 @@ impl State {
     }
 
     /// x from an array in the chapter's order.
-    #[inline]
-    pub fn from_array(x: [f64; STATE_COUNT]) -> Self {
+    #[inline(always)]
+    pub fn from_array(x: [R; STATE_COUNT]) -> Self {
         let [airspeed_mps, bank_rad, flight_path_rad, heading_rad, roll_rate_radps, pitch_rate_radps, alpha_rad, east_m, north_m, altitude_m, engine_speed] = x;
         Self {
             airspeed_mps,
@@ -82,11 +88,29 @@ impl State {
     }
 
     /// self + scale · rate, componentwise (one integrator stage).
-    #[inline]
-    pub fn add_scaled(&self, rate: &State, scale: f64) -> State {
+    #[inline(always)]
+    pub fn add_scaled(&self, rate: &Self, scale: f64) -> Self {
         let (x, r) = (self.to_array(), rate.to_array());
-        State::from_array(std::array::from_fn(|i| x[i] + scale * r[i]))
+        State::from_array(std::array::from_fn(|i| x[i] + r[i] * scale))
     }
+}
+
+impl State<F64s> {
+    /// The states of a batch, one per lane.
+    #[inline(always)]
+    pub fn gather(states: [&State; LANES]) -> Self {
+        let arrays = states.map(State::to_array);
+        State::from_array(std::array::from_fn(|i| F64s::from_fn(|lane| arrays[lane][i])))
+    }
+
+    /// The state of lane `lane`.
+    #[inline(always)]
+    pub fn lane(&self, lane: usize) -> State {
+        State::from_array(self.to_array().map(|value| value.lane(lane)))
+    }
+}
+
+impl State {
 
     /// True when every component is finite.
     #[inline]
@@ -105,15 +129,29 @@ impl State {
 /// The control inputs u (external to the model).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
-pub struct Controls {
+pub struct Controls<R = f64> {
     /// f: referred nondimensional fuel-flow demand (eq 1.36), clamped to [0.135, 1] inside.
-    pub fuel_demand: f64,
+    pub fuel_demand: R,
     /// δ_T: all-moving tail rotation, rad (> 0 trailing edge down, nose-down moment).
-    pub tail_rad: f64,
+    pub tail_rad: R,
     /// δ_A: aileron deflection, rad (> 0 starboard TE down, rolls left).
-    pub aileron_rad: f64,
+    pub aileron_rad: R,
     /// δ_F: flap deflection, rad (> 0 TE down).
-    pub flap_rad: f64,
+    pub flap_rad: R,
+}
+
+impl Controls<F64s> {
+    /// The controls of a batch, one per lane.
+    #[inline(always)]
+    pub fn gather(controls: [&Controls; LANES]) -> Self {
+        let lanes = |value: fn(&Controls) -> f64| F64s::from_fn(|lane| value(controls[lane]));
+        Controls {
+            fuel_demand: lanes(|u| u.fuel_demand),
+            tail_rad: lanes(|u| u.tail_rad),
+            aileron_rad: lanes(|u| u.aileron_rad),
+            flap_rad: lanes(|u| u.flap_rad),
+        }
+    }
 }
 
 impl Controls {

@@ -8,8 +8,9 @@
 
 use crate::pilot::{self, Pilot};
 use crate::integrator::{self, Integrator};
+use crate::maths::{F64s, Real};
 use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
-use crate::environment::{self, MAX_GEOPOTENTIAL_M};
+use crate::environment::{self, AltitudeTerms, MAX_GEOPOTENTIAL_M};
 use crate::propulsion::IDLE_SPEED;
 use crate::{Controls, FlightModel, PreparedControls, State, StateTerms};
 
@@ -131,73 +132,115 @@ pub fn advance_all_on<'a>(
     time_s: f64,
     lanes: impl IntoIterator<Item = Lane<'a>>,
 ) -> usize {
-    let mut flying = lanes.into_iter().filter(|lane| lane.health.status == FlightStatus::Flying).fuse();
-    let mut changed = 0;
-    loop {
-        let batch: [Option<Lane<'a>>; LANES] = std::array::from_fn(|_| flying.next());
-        if batch.iter().any(Option::is_none) {
-            for lane in batch.into_iter().flatten() {
-                changed += usize::from(advance_lane(integrator, dt_s, time_s, lane).any());
-            }
-            return changed;
-        }
-        let mut batch = batch.map(|lane| lane.expect("checked: every lane is filled"));
-        changed += run_on(instruction_set, StepBatch { integrator, dt_s, time_s, batch: &mut batch });
-    }
+    run_on(instruction_set, AllBatches { integrator, dt_s, time_s, lanes: lanes.into_iter() })
 }
 
-/// One full batch of the step, as a kernel compiled per instruction set.
-struct StepBatch<'b, 'a> {
+/// Every batch of a run of aircraft, as one kernel compiled per instruction set.
+struct AllBatches<I> {
     integrator: Integrator,
     dt_s: f64,
     time_s: f64,
-    batch: &'b mut [Lane<'a>; LANES],
+    lanes: I,
 }
 
-impl LaneKernel for StepBatch<'_, '_> {
+impl<'a, I: Iterator<Item = Lane<'a>>> LaneKernel for AllBatches<I> {
     type Output = usize;
     #[inline(always)]
     fn run(self) -> usize {
-        advance_batch_lanes(self.integrator, self.dt_s, self.time_s, self.batch)
+        let AllBatches { integrator, dt_s, time_s, lanes } = self;
+        let mut flying = lanes.filter(|lane| lane.health.status == FlightStatus::Flying).fuse();
+        let mut models = BatchModels::default();
+        let mut changed = 0;
+        loop {
+            let batch: [Option<Lane<'a>>; LANES] = std::array::from_fn(|_| flying.next());
+            if batch.iter().any(Option::is_none) {
+                for lane in batch.into_iter().flatten() {
+                    changed += usize::from(advance_lane(integrator, dt_s, time_s, lane).any());
+                }
+                return changed;
+            }
+            let mut batch = batch.map(|lane| lane.expect("checked: every lane is filled"));
+            changed += match models.of(&batch) {
+                Some(model) => advance_batch(model, integrator, dt_s, time_s, &mut batch),
+                None => batch.into_iter().map(|lane| usize::from(advance_lane(integrator, dt_s, time_s, lane).any())).sum(),
+            };
+        }
     }
 }
 
-/// [`LANES`] flying aircraft through one step: the first stage's transcendental terms in
-/// lanes ([`StateTerms::for_lanes`]), from which the pilots read the air to set u_k; then
-/// every stage's terms in lanes and each aircraft's blocks.
+/// The constants of the last batch in lanes, gathered again only when a batch flies other
+/// models (a fleet of one aircraft type gathers them once per run of rows).
+#[derive(Default)]
+struct BatchModels {
+    last: Option<([*const FlightModel; LANES], FlightModel<F64s>)>,
+}
+
+impl BatchModels {
+    /// The batch's models in lanes, or `None` when they do not share their options.
+    #[inline(always)]
+    fn of(&mut self, batch: &[Lane<'_>; LANES]) -> Option<&FlightModel<F64s>> {
+        let identities: [*const FlightModel; LANES] = std::array::from_fn(|lane| std::ptr::from_ref(batch[lane].model));
+        if !matches!(&self.last, Some((last, _)) if *last == identities) {
+            self.last = FlightModel::gather(std::array::from_fn(|lane| batch[lane].model)).map(|model| (identities, model));
+        }
+        self.last.as_ref().map(|(_, model)| model)
+    }
+}
+
+/// [`LANES`] flying aircraft through one step in vector lanes: the first stage's
+/// transcendental terms, from which the pilots read the air to set u_k; then every stage's
+/// blocks; then each aircraft's validity and ground checks.
 #[inline(always)]
-fn advance_batch_lanes(integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
-    let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
-    let models: [&FlightModel; LANES] = std::array::from_fn(|lane| batch[lane].model);
-    let first_stage = StateTerms::for_lanes(&states);
-    fly_pilots(time_s, dt_s, batch, &models, &states, &first_stage);
-    let prepared = FlightModel::prepare_lanes(models, std::array::from_fn(|lane| &*batch[lane].controls));
-    let mut rates = BatchRates { models: &models, prepared: &prepared, first_stage: Some(first_stage) };
-    let next = integrator::step_lanes(integrator, &states, dt_s, &mut rates);
+fn advance_batch(model: &FlightModel<F64s>, integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
+    let states = State::gather(std::array::from_fn(|lane| &*batch[lane].state));
+    let first_stage = StateTerms::new(&states);
+    fly_pilots(time_s, dt_s, batch, &first_stage.altitude);
+    let prepared = model.prepare(&Controls::gather(std::array::from_fn(|lane| &*batch[lane].controls)));
+    let mut rates = BatchRates { model, prepared: &prepared, first_stage: Some(first_stage) };
+    let next = integrator::step_generic(integrator, &states, dt_s, &mut rates);
+    let quiet = quiet(&next);
     let mut changed = 0;
-    for (lane, next) in batch.iter_mut().zip(&next) {
-        changed += usize::from(finish(next, lane.state, lane.health, dt_s, time_s).any());
+    for (index, lane) in batch.iter_mut().enumerate() {
+        if quiet.0[index] {
+            *lane.state = next.lane(index);
+        } else {
+            changed += usize::from(finish(&next.lane(index), lane.state, lane.health, dt_s, time_s).any());
+        }
     }
     changed
+}
+
+/// Where [`finish`] would accept the state and flag nothing: finite in every recorded type,
+/// below the ceiling and the Mach warning, above the ground, the engine in its range. The
+/// checks of a batch in lanes; only the other lanes go through [`finish`] one by one.
+#[inline(always)]
+pub fn quiet<R: Real>(next: &State<R>) -> R::Mask {
+    let float32_max = R::splat(f64::from(f32::MAX));
+    let recordable = next.to_array().into_iter().fold(None, |all: Option<R::Mask>, value| {
+        let finite = value.abs().le(float32_max);
+        Some(all.map_or(finite, |all| all & finite))
+    });
+    let geopotential_m = environment::geopotential_from_geometric_m(next.altitude_m);
+    let mach = next.airspeed_mps / speed_of_sound_at(geopotential_m);
+    recordable.expect("a state has components")
+        & mach.le(R::splat(MACH_WARNING))
+        & R::splat(0.0).lt(next.altitude_m)
+        & geopotential_m.le(R::splat(MAX_GEOPOTENTIAL_M))
+        & R::splat(IDLE_SPEED - 1e-9).le(next.engine_speed)
 }
 
 /// The batch's pilots set u_k from x_k, reading the air from the first stage's terms (the
 /// environment block's atmosphere, as [`advance_lane`] computes it).
 #[inline(always)]
-fn fly_pilots(
-    time_s: f64,
-    dt_s: f64,
-    batch: &mut [Lane<'_>; LANES],
-    models: &[&FlightModel; LANES],
-    states: &[State; LANES],
-    terms: &[StateTerms; LANES],
-) {
+fn fly_pilots(time_s: f64, dt_s: f64, batch: &mut [Lane<'_>; LANES], altitude: &AltitudeTerms<F64s>) {
     if batch.iter().all(|lane| lane.pilot.is_none()) {
         return;
     }
-    let altitudes = terms.map(|terms| terms.altitude);
+    let models: [&FlightModel; LANES] = std::array::from_fn(|lane| batch[lane].model);
+    let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
+    let altitudes = std::array::from_fn(|lane| altitude.lane(lane));
     let pilots = batch.each_mut().map(|lane| lane.pilot.as_mut());
-    let commands = pilot::command_lanes(time_s, dt_s, pilots, models, states, &altitudes);
+    let commands = pilot::command_lanes(time_s, dt_s, pilots, &models, &states, &altitudes);
     for (lane, command) in batch.iter_mut().zip(commands) {
         if let Some(controls) = command {
             *lane.controls = controls;
@@ -205,24 +248,19 @@ fn fly_pilots(
     }
 }
 
-/// One stage of a batch: the terms in lanes (the first stage's already computed), then
-/// each aircraft's blocks.
+/// One stage of a batch in lanes (the first stage's terms already computed).
 struct BatchRates<'a> {
-    models: &'a [&'a FlightModel; LANES],
-    prepared: &'a [PreparedControls; LANES],
-    first_stage: Option<[StateTerms; LANES]>,
+    model: &'a FlightModel<F64s>,
+    prepared: &'a PreparedControls<F64s>,
+    first_stage: Option<StateTerms<F64s>>,
 }
 
-impl integrator::LaneRates<LANES> for BatchRates<'_> {
+impl integrator::Rates<F64s> for BatchRates<'_> {
     #[inline(always)]
-    fn rates(&mut self, stage: &[State; LANES]) -> [State; LANES] {
+    fn rates(&mut self, stage: &State<F64s>) -> State<F64s> {
         // Every integrator's first stage is at x itself, where the terms were computed.
-        let terms = self.first_stage.take().unwrap_or_else(|| StateTerms::for_lanes(stage));
-        let mut rates = *stage;
-        for lane in 0..LANES {
-            rates[lane] = self.models[lane].derivative_with_terms(&stage[lane], &self.prepared[lane], &terms[lane]);
-        }
-        rates
+        let terms = self.first_stage.take().unwrap_or_else(|| StateTerms::new(stage));
+        self.model.derivative_with_terms(stage, self.prepared, &terms)
     }
 }
 
@@ -265,10 +303,9 @@ fn stop(health: &mut Health, status: FlightStatus, time_s: f64) -> StepChange {
 }
 
 /// Speed of sound at a geopotential altitude, m/s (eqs 1.10, 1.15).
-#[inline]
-fn speed_of_sound_at(geopotential_m: f64) -> f64 {
-    let temperature = environment::temperature_k(geopotential_m);
-    (environment::GAMMA_AIR * environment::R_AIR * temperature).sqrt()
+#[inline(always)]
+fn speed_of_sound_at<R: Real>(geopotential_m: R) -> R {
+    environment::speed_of_sound_mps(environment::temperature_k(geopotential_m))
 }
 
 /// Warning bits that apply to a state at geopotential altitude H and Mach M.
@@ -292,4 +329,54 @@ pub fn warnings_of(state: &State, geopotential_m: f64, mach: f64) -> u8 {
 fn interpolate(from: &State, to: &State, fraction: f64) -> State {
     let (a, b) = (from.to_array(), to.to_array());
     State::from_array(std::array::from_fn(|i| a[i] + fraction * (b[i] - a[i])))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// States across and beyond every limit [`finish`] checks.
+    fn probes() -> Vec<State> {
+        let mut random = rand_chacha::ChaCha8Rng::seed_from_u64(14);
+        let specials = [f64::NAN, f64::INFINITY, 1e39, -1e39, 0.0, -0.0];
+        (0..20_000)
+            .map(|index| {
+                let mut x = State {
+                    airspeed_mps: random.random_range(-10.0..400.0),
+                    flight_path_rad: random.random_range(-0.5..0.5),
+                    altitude_m: random.random_range(-50.0..25_000.0),
+                    engine_speed: random.random_range(0.2..1.1),
+                    ..State::default()
+                };
+                if index % 50 == 0 {
+                    let mut components = x.to_array();
+                    components[index / 50 % 11] = specials[index / 550 % specials.len()];
+                    x = State::from_array(components);
+                }
+                x
+            })
+            .collect()
+    }
+
+    #[test]
+    fn quiet_states_are_exactly_those_finish_accepts_without_a_change() {
+        let (mut quiet_count, mut flagged_count) = (0, 0);
+        for next in probes() {
+            let (mut state, mut health) = (State { altitude_m: 100.0, ..State::default() }, Health::default());
+            let change = finish(&next, &mut state, &mut health, 0.01, 1.0);
+            let accepted = !change.any() && state.to_array().map(f64::to_bits) == next.to_array().map(f64::to_bits);
+            assert_eq!(quiet(&next), accepted, "{next:?}: finish changed {change:?}");
+            if accepted { quiet_count += 1 } else { flagged_count += 1 }
+        }
+        assert!(quiet_count > 5_000 && flagged_count > 5_000, "{quiet_count} quiet, {flagged_count} flagged");
+    }
+
+    #[test]
+    fn quiet_in_lanes_is_quiet_lane_by_lane() {
+        for batch in probes().chunks_exact(LANES) {
+            let lanes = quiet(&State::<F64s>::gather(std::array::from_fn(|lane| &batch[lane])));
+            assert_eq!(lanes.0, std::array::from_fn(|lane| quiet(&batch[lane])));
+        }
+    }
 }

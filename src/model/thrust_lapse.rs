@@ -1,7 +1,7 @@
 //! The "better" engine of the chapter: Bartel–Young maximum-thrust lapse (eqs 1.32–1.34)
 //! and Howe's TSFC (eq 1.35).
 
-use crate::maths::pow_positive;
+use crate::maths::{Real, pow_positive};
 
 /// Which form of eq 1.33 to use (SPEC_NOTES §0 #7).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -38,12 +38,13 @@ pub fn lapse_coefficients(bypass_ratio: f64, variant: LapseVariant) -> LapseCoef
 }
 
 /// Eq 1.34 altitude polynomials (A0, A1, A2) in relative pressure δ.
-pub fn altitude_polynomials(delta_rel: f64) -> [f64; 3] {
+#[inline(always)]
+pub fn altitude_polynomials<R: Real>(delta_rel: R) -> [R; 3] {
     let d = delta_rel;
     [
-        -0.4327 * d * d + 1.3855 * d + 0.0472,
-        ((0.9106 * d - 1.7736) * d + 1.8697) * d,
-        ((0.1377 * d - 0.4374) * d + 1.3003) * d,
+        d * -0.4327 * d + d * 1.3855 + 0.0472,
+        ((d * 0.9106 - 1.7736) * d + 1.8697) * d,
+        ((d * 0.1377 - 0.4374) * d + 1.3003) * d,
     ]
 }
 
@@ -56,8 +57,14 @@ pub fn sea_level_thrust_ratio(bypass_ratio: f64, mach: f64, variant: LapseVarian
 /// Eq 1.34: maximum nett thrust ratio N/N_TO = A0 − A1 k1 M + A2 k2 M² at relative pressure δ.
 pub fn thrust_ratio(bypass_ratio: f64, mach: f64, delta_rel: f64, variant: LapseVariant) -> f64 {
     let c = lapse_coefficients(bypass_ratio, variant);
+    thrust_ratio_with(c.k1, c.k2, mach, delta_rel)
+}
+
+/// Eq 1.34 with eq 1.33's k1 and k2 given.
+#[inline(always)]
+pub fn thrust_ratio_with<R: Real>(k1: R, k2: R, mach: R, delta_rel: R) -> R {
     let [a0, a1, a2] = altitude_polynomials(delta_rel);
-    a0 - a1 * c.k1 * mach + a2 * c.k2 * mach * mach
+    a0 - a1 * k1 * mach + a2 * k2 * mach * mach
 }
 
 /// Howe's base TSFC c2 in mg/(N·s): 24 for low bypass (λ < 4), 20 for high bypass
@@ -68,11 +75,34 @@ pub fn howe_base_tsfc_mg_per_ns(bypass_ratio: f64) -> f64 {
 
 /// Eq 1.35: c = c2 (1 − 0.15λ^0.65)(1 + 0.28(1 + 0.063λ²)M) σ^0.08, in mg/(N·s).
 pub fn howe_tsfc_mg_per_ns(bypass_ratio: f64, mach: f64, sigma_rel: f64) -> f64 {
-    let bpr = bypass_ratio;
-    howe_base_tsfc_mg_per_ns(bpr)
-        * (1.0 - 0.15 * pow_positive(bpr, 0.65))
-        * (1.0 + 0.28 * (1.0 + 0.063 * bpr * bpr) * mach)
-        * pow_positive(sigma_rel, 0.08)
+    HoweConstants::new(bypass_ratio).tsfc_mg_per_ns(mach, sigma_rel)
+}
+
+/// The parts of eq 1.35 that depend on the bypass ratio λ alone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HoweConstants<R = f64> {
+    /// c2 (1 − 0.15λ^0.65), mg/(N·s).
+    pub base_mg_per_ns: R,
+    /// 0.28 (1 + 0.063λ²).
+    pub mach_factor: R,
+}
+
+impl HoweConstants {
+    pub fn new(bypass_ratio: f64) -> Self {
+        let bpr = bypass_ratio;
+        HoweConstants {
+            base_mg_per_ns: howe_base_tsfc_mg_per_ns(bpr) * (1.0 - 0.15 * pow_positive(bpr, 0.65)),
+            mach_factor: 0.28 * (1.0 + 0.063 * bpr * bpr),
+        }
+    }
+}
+
+impl<R: Real> HoweConstants<R> {
+    /// Eq 1.35 at Mach M and relative density σ, mg/(N·s).
+    #[inline(always)]
+    pub fn tsfc_mg_per_ns(&self, mach: R, sigma_rel: R) -> R {
+        self.base_mg_per_ns * (self.mach_factor * mach + 1.0) * sigma_rel.pow_positive(0.08)
+    }
 }
 
 /// Eq 1.35 in SI: kg/(N·s).

@@ -2,6 +2,8 @@
 
 use std::f64::consts::PI;
 
+use crate::maths::Real;
+
 /// Eq 1.70: hinge angle φ with cos φ = 2 c_F/c − 1, rad.
 #[inline]
 pub fn hinge_angle_rad(chord_ratio: f64) -> f64 {
@@ -30,21 +32,21 @@ pub fn moment_factor_thin_aerofoil(chord_ratio: f64) -> f64 {
 
 /// Eq 1.72 as corrected (SPEC_NOTES §0 #5, slope a restored): symmetric flap lift
 /// increment ΔC_L = a α_δ δ [I0(η_O) − I0(η_I)].
-#[inline]
-pub fn flap_lift_increment(lift_slope_per_rad: f64, effectiveness: f64, deflection_rad: f64, span_integral_i0: f64) -> f64 {
+#[inline(always)]
+pub fn flap_lift_increment<R: Real>(lift_slope_per_rad: R, effectiveness: R, deflection_rad: R, span_integral_i0: R) -> R {
     lift_slope_per_rad * effectiveness * deflection_rad * span_integral_i0
 }
 
 /// Eq 1.72 as corrected: antisymmetric aileron rolling-moment increment
 /// ΔC_K = −a α_δ δ [I1(η_O) − I1(η_I)] (reference S·b/2). δ_A > 0 rolls left.
-#[inline]
-pub fn aileron_roll_increment(lift_slope_per_rad: f64, effectiveness: f64, deflection_rad: f64, span_integral_i1: f64) -> f64 {
+#[inline(always)]
+pub fn aileron_roll_increment<R: Real>(lift_slope_per_rad: R, effectiveness: R, deflection_rad: R, span_integral_i1: R) -> R {
     -lift_slope_per_rad * effectiveness * deflection_rad * span_integral_i1
 }
 
 /// Eq 1.74 as corrected: flap pitching-moment increment about the wing quarter-chord
 /// ΔC_M = −K_m ΔC_L (reference S_W c_W).
-#[inline]
-pub fn flap_moment_increment(moment_factor: f64, lift_increment: f64) -> f64 {
+#[inline(always)]
+pub fn flap_moment_increment<R: Real>(moment_factor: R, lift_increment: R) -> R {
     -moment_factor * lift_increment
 }

@@ -5,6 +5,8 @@
 
 use std::f64::consts::PI;
 
+use crate::maths::Real;
+
 /// Eq 1.56: elliptic loading e(η) = (4/π)√(1 − η²).
 #[inline]
 pub fn elliptic_loading(eta: f64) -> f64 {
@@ -70,7 +72,7 @@ pub fn load_centres(uniform_fraction: f64) -> (f64, f64) {
 /// Eq 1.63 as corrected (SPEC_NOTES §0 #3): the symmetric wing's rolling-moment
 /// coefficient C_K = −a p′ I2(1) (reference S·b/2). The printed α I1(1) cross term comes
 /// from integrating one half-wing only and cancels over the span.
-#[inline]
-pub fn roll_damping_coefficient(lift_slope_per_rad: f64, reduced_roll_rate: f64, second_moment: f64) -> f64 {
+#[inline(always)]
+pub fn roll_damping_coefficient<R: Real>(lift_slope_per_rad: R, reduced_roll_rate: R, second_moment: R) -> R {
     -lift_slope_per_rad * reduced_roll_rate * second_moment
 }

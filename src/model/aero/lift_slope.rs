@@ -2,6 +2,8 @@
 
 use std::f64::consts::PI;
 
+use crate::maths::{F64s, Real, lanes::LANES};
+
 pub use crate::airfoil::{section_lift_slope_per_rad, section_slope_ratio};
 
 /// Eq 1.41, DATCOM lift-curve slope of an unswept wing:
@@ -16,11 +18,30 @@ pub fn wing_lift_slope_per_rad(aspect_ratio: f64, mach: f64, slope_ratio: f64) -
 /// The A-dependent parts of eq 1.41 for one surface, so a state evaluation needs one sqrt
 /// and one division.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SlopeConstants {
+pub struct SlopeConstants<R = f64> {
     /// 2πA.
-    pub two_pi_aspect: f64,
+    pub two_pi_aspect: R,
     /// (A/κ)².
-    pub aspect_over_kappa_squared: f64,
+    pub aspect_over_kappa_squared: R,
+}
+
+impl SlopeConstants<F64s> {
+    /// The constants of a batch's surfaces, one per lane.
+    #[inline(always)]
+    pub fn gather(constants: [&SlopeConstants; LANES]) -> Self {
+        SlopeConstants {
+            two_pi_aspect: F64s::from_fn(|lane| constants[lane].two_pi_aspect),
+            aspect_over_kappa_squared: F64s::from_fn(|lane| constants[lane].aspect_over_kappa_squared),
+        }
+    }
+}
+
+impl<R: Real> SlopeConstants<R> {
+    /// Eq 1.41 at Mach M, per rad: identical to [`wing_lift_slope_per_rad`].
+    #[inline(always)]
+    pub fn slope_per_rad(&self, mach: R) -> R {
+        self.two_pi_aspect / ((self.aspect_over_kappa_squared * (R::splat(1.0) - mach * mach) + 4.0).sqrt() + 2.0)
+    }
 }
 
 impl SlopeConstants {
@@ -29,9 +50,4 @@ impl SlopeConstants {
         SlopeConstants { two_pi_aspect: 2.0 * PI * aspect_ratio, aspect_over_kappa_squared: a_over_kappa * a_over_kappa }
     }
 
-    /// Eq 1.41 at Mach M, per rad: identical to [`wing_lift_slope_per_rad`].
-    #[inline(always)]
-    pub fn slope_per_rad(&self, mach: f64) -> f64 {
-        self.two_pi_aspect / (2.0 + (4.0 + self.aspect_over_kappa_squared * (1.0 - mach * mach)).sqrt())
-    }
 }

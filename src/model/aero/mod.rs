@@ -14,67 +14,67 @@ pub mod lift_slope;
 
 use super::aircraft::{AircraftDefinition, DownwashLag, DragLift};
 use super::state::{Controls, State};
-use crate::maths::lanes::{self, LANES};
+use crate::maths::{F64s, Real, lanes::LANES};
 
 /// Everything of the aerodynamics that does not depend on the flight state, computed once
 /// per aircraft.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AeroConstants {
-    pub wing_area_m2: f64,
-    pub wing_span_m: f64,
-    pub wing_chord_m: f64,
-    pub wing_aspect_ratio: f64,
-    pub wing_thickness_ratio: f64,
+pub struct AeroConstants<R = f64> {
+    pub wing_area_m2: R,
+    pub wing_span_m: R,
+    pub wing_chord_m: R,
+    pub wing_aspect_ratio: R,
+    pub wing_thickness_ratio: R,
     /// κ_W = a_2D/2π of the wing section (eq 1.40).
-    pub wing_slope_ratio: f64,
-    pub tail_area_m2: f64,
-    pub tail_aspect_ratio: f64,
+    pub wing_slope_ratio: R,
+    pub tail_area_m2: R,
+    pub tail_aspect_ratio: R,
     /// κ_T of the tail section.
-    pub tail_slope_ratio: f64,
+    pub tail_slope_ratio: R,
     /// Eq 1.41 constants of the wing and the tail.
-    pub wing_slope: lift_slope::SlopeConstants,
-    pub tail_slope: lift_slope::SlopeConstants,
+    pub wing_slope: lift_slope::SlopeConstants<R>,
+    pub tail_slope: lift_slope::SlopeConstants<R>,
     /// 1/(πe A_W), the induced-drag factor of eq 1.43.
-    pub induced_drag_factor: f64,
+    pub induced_drag_factor: R,
     /// S_T/S_W.
-    pub tail_to_wing_area: f64,
+    pub tail_to_wing_area: R,
     /// l_W, m.
-    pub wing_ahead_of_cg_m: f64,
+    pub wing_ahead_of_cg_m: R,
     /// l_T, m.
-    pub tail_behind_cg_m: f64,
+    pub tail_behind_cg_m: R,
     /// Length behind t′ = length/V of eq 1.51, m.
-    pub lag_length_m: f64,
+    pub lag_length_m: R,
     /// ε_α of eq 1.52 (without the optional Mach factor).
-    pub downwash_gradient: f64,
+    pub downwash_gradient: R,
     /// a_W at M = 0, for the optional downwash Mach factor.
-    pub wing_slope_incompressible: f64,
+    pub wing_slope_incompressible: R,
     pub downwash_mach_factor: bool,
     pub tail_q_term: bool,
     pub drag_lift: DragLift,
     /// λ of eq 1.57.
-    pub uniform_fraction: f64,
+    pub uniform_fraction: R,
     /// I2(1), roll damping (eq 1.63 corrected).
-    pub second_moment: f64,
-    pub zero_lift_drag: f64,
-    pub pi_e: f64,
-    pub korn_factor: f64,
-    pub flap: ControlConstants,
-    pub aileron: ControlConstants,
-    pub tail_max_deflection_rad: f64,
+    pub second_moment: R,
+    pub zero_lift_drag: R,
+    pub pi_e: R,
+    pub korn_factor: R,
+    pub flap: ControlConstants<R>,
+    pub aileron: ControlConstants<R>,
+    pub tail_max_deflection_rad: R,
 }
 
 /// Per control surface: α_δ, the span integral it covers, K_m, and its drag factor.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ControlConstants {
+pub struct ControlConstants<R = f64> {
     /// α_δ of eq 1.70.
-    pub effectiveness: f64,
+    pub effectiveness: R,
     /// I0(η_O) − I0(η_I) for flaps, I1(η_O) − I1(η_I) for ailerons.
-    pub span_integral: f64,
+    pub span_integral: R,
     /// K_m of eq 1.73.
-    pub moment_factor: f64,
+    pub moment_factor: R,
     /// 1.7 (c_F/c)^1.38 (S_F/S) of eq 1.68.
-    pub drag_factor: f64,
-    pub max_deflection_rad: f64,
+    pub drag_factor: R,
+    pub max_deflection_rad: R,
 }
 
 impl AeroConstants {
@@ -147,9 +147,12 @@ impl AeroConstants {
         self.tail_area_m2 * length * tail_slope_eff / (self.wing_area_m2 * wing_slope + self.tail_area_m2 * tail_slope_eff)
     }
 
+}
+
+impl<R: Real> AeroConstants<R> {
     /// ε_α, with the DATCOM Mach factor a_W(M)/a_W(0) when that option is on.
-    #[inline]
-    pub fn downwash_gradient_at(&self, wing_slope_per_rad: f64) -> f64 {
+    #[inline(always)]
+    pub fn downwash_gradient_at(&self, wing_slope_per_rad: R) -> R {
         if self.downwash_mach_factor {
             self.downwash_gradient * wing_slope_per_rad / self.wing_slope_incompressible
         } else {
@@ -158,22 +161,77 @@ impl AeroConstants {
     }
 }
 
-/// Inputs of the Aerodynamics block (Figure 1.17: ρ via Q, V, M_N, α, p, q, controls).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AeroInputs {
-    pub dynamic_pressure_pa: f64,
-    pub mach: f64,
-    pub true_airspeed_mps: f64,
-    pub alpha_rad: f64,
-    pub roll_rate_radps: f64,
-    pub pitch_rate_radps: f64,
-    pub controls: ControlTerms,
+impl ControlConstants<F64s> {
+    #[inline(always)]
+    fn gather(constants: [&ControlConstants; LANES]) -> Self {
+        let lanes = |value: fn(&ControlConstants) -> f64| F64s::from_fn(|lane| value(constants[lane]));
+        ControlConstants {
+            effectiveness: lanes(|c| c.effectiveness),
+            span_integral: lanes(|c| c.span_integral),
+            moment_factor: lanes(|c| c.moment_factor),
+            drag_factor: lanes(|c| c.drag_factor),
+            max_deflection_rad: lanes(|c| c.max_deflection_rad),
+        }
+    }
 }
 
-impl AeroInputs {
+impl AeroConstants<F64s> {
+    /// The aerodynamic constants of a batch, one aircraft per lane; they share the options
+    /// (downwash Mach factor, tail q term, drag lift).
+    #[inline(always)]
+    pub fn gather(constants: [&AeroConstants; LANES]) -> Self {
+        let lanes = |value: fn(&AeroConstants) -> f64| F64s::from_fn(|lane| value(constants[lane]));
+        let first = constants[0];
+        AeroConstants {
+            wing_area_m2: lanes(|c| c.wing_area_m2),
+            wing_span_m: lanes(|c| c.wing_span_m),
+            wing_chord_m: lanes(|c| c.wing_chord_m),
+            wing_aspect_ratio: lanes(|c| c.wing_aspect_ratio),
+            wing_thickness_ratio: lanes(|c| c.wing_thickness_ratio),
+            wing_slope_ratio: lanes(|c| c.wing_slope_ratio),
+            tail_area_m2: lanes(|c| c.tail_area_m2),
+            tail_aspect_ratio: lanes(|c| c.tail_aspect_ratio),
+            tail_slope_ratio: lanes(|c| c.tail_slope_ratio),
+            wing_slope: lift_slope::SlopeConstants::gather(constants.map(|c| &c.wing_slope)),
+            tail_slope: lift_slope::SlopeConstants::gather(constants.map(|c| &c.tail_slope)),
+            induced_drag_factor: lanes(|c| c.induced_drag_factor),
+            tail_to_wing_area: lanes(|c| c.tail_to_wing_area),
+            wing_ahead_of_cg_m: lanes(|c| c.wing_ahead_of_cg_m),
+            tail_behind_cg_m: lanes(|c| c.tail_behind_cg_m),
+            lag_length_m: lanes(|c| c.lag_length_m),
+            downwash_gradient: lanes(|c| c.downwash_gradient),
+            wing_slope_incompressible: lanes(|c| c.wing_slope_incompressible),
+            downwash_mach_factor: first.downwash_mach_factor,
+            tail_q_term: first.tail_q_term,
+            drag_lift: first.drag_lift,
+            uniform_fraction: lanes(|c| c.uniform_fraction),
+            second_moment: lanes(|c| c.second_moment),
+            zero_lift_drag: lanes(|c| c.zero_lift_drag),
+            pi_e: lanes(|c| c.pi_e),
+            korn_factor: lanes(|c| c.korn_factor),
+            flap: ControlConstants::gather(constants.map(|c| &c.flap)),
+            aileron: ControlConstants::gather(constants.map(|c| &c.aileron)),
+            tail_max_deflection_rad: lanes(|c| c.tail_max_deflection_rad),
+        }
+    }
+}
+
+/// Inputs of the Aerodynamics block (Figure 1.17: ρ via Q, V, M_N, α, p, q, controls).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AeroInputs<R = f64> {
+    pub dynamic_pressure_pa: R,
+    pub mach: R,
+    pub true_airspeed_mps: R,
+    pub alpha_rad: R,
+    pub roll_rate_radps: R,
+    pub pitch_rate_radps: R,
+    pub controls: ControlTerms<R>,
+}
+
+impl<R: Real> AeroInputs<R> {
     /// The inputs at state x, given the environment's Q and M_N and the step's control terms.
     #[inline(always)]
-    pub fn at(x: &State, dynamic_pressure_pa: f64, mach: f64, controls: ControlTerms) -> Self {
+    pub fn at(x: &State<R>, dynamic_pressure_pa: R, mach: R, controls: ControlTerms<R>) -> Self {
         AeroInputs {
             dynamic_pressure_pa,
             mach,
@@ -187,56 +245,45 @@ impl AeroInputs {
 }
 
 /// Control deflections after clamping to the aircraft's limits.
-#[inline]
-fn limited(deflection_rad: f64, limit_rad: f64) -> f64 {
+#[inline(always)]
+fn limited<R: Real>(deflection_rad: R, limit_rad: R) -> R {
     deflection_rad.clamp(-limit_rad, limit_rad)
 }
 
 /// The parts of eqs 1.50 and 1.68–1.74 that depend only on the controls u. The integrator
 /// holds u over a step, so these are computed once per step, not once per stage.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ControlTerms {
+pub struct ControlTerms<R = f64> {
     /// δ_T after the tail's deflection limit, rad.
-    pub tail_rad: f64,
+    pub tail_rad: R,
     /// α_δ δ_F [I0(η_O) − I0(η_I)]: eq 1.72 flap lift per unit a_W.
-    pub flap_lift_per_slope: f64,
+    pub flap_lift_per_slope: R,
     /// −α_δ δ_A [I1(η_O) − I1(η_I)]: eq 1.72 aileron ΔC_K per unit a_W.
-    pub aileron_roll_per_slope: f64,
+    pub aileron_roll_per_slope: R,
     /// ΔC_D of flaps plus ailerons (eq 1.68).
-    pub control_drag_coefficient: f64,
+    pub control_drag_coefficient: R,
 }
 
-impl ControlTerms {
+impl<R: Real> ControlTerms<R> {
     /// Clamps the deflections to the aircraft's limits and evaluates the control factors.
-    #[inline]
-    pub fn new(constants: &AeroConstants, controls: &Controls) -> Self {
-        let deflections = Deflections::limited(constants, controls);
-        let sine = |deflection_rad: f64| crate::maths::sin_cos(deflection_rad).0;
-        deflections.terms(constants, sine(deflections.flap_rad), sine(deflections.aileron_rad))
-    }
-
-    /// [`Self::new`] of [`LANES`] aircraft with the sines in vector lanes; lane by lane the
-    /// same bits.
     #[inline(always)]
-    pub fn for_lanes(constants: [&AeroConstants; LANES], controls: [&Controls; LANES]) -> [Self; LANES] {
-        let deflections: [Deflections; LANES] = std::array::from_fn(|lane| Deflections::limited(constants[lane], controls[lane]));
-        let (flap_sines, _) = lanes::sin_cos(&deflections.map(|d| d.flap_rad));
-        let (aileron_sines, _) = lanes::sin_cos(&deflections.map(|d| d.aileron_rad));
-        std::array::from_fn(|lane| deflections[lane].terms(constants[lane], flap_sines[lane], aileron_sines[lane]))
+    pub fn new(constants: &AeroConstants<R>, controls: &Controls<R>) -> Self {
+        let deflections = Deflections::limited(constants, controls);
+        deflections.terms(constants, deflections.flap_rad.sin_cos().0, deflections.aileron_rad.sin_cos().0)
     }
 }
 
 /// The surface deflections after the aircraft's limits, rad.
 #[derive(Clone, Copy, Debug)]
-struct Deflections {
-    tail_rad: f64,
-    flap_rad: f64,
-    aileron_rad: f64,
+struct Deflections<R = f64> {
+    tail_rad: R,
+    flap_rad: R,
+    aileron_rad: R,
 }
 
-impl Deflections {
+impl<R: Real> Deflections<R> {
     #[inline(always)]
-    fn limited(c: &AeroConstants, controls: &Controls) -> Self {
+    fn limited(c: &AeroConstants<R>, controls: &Controls<R>) -> Self {
         Deflections {
             tail_rad: limited(controls.tail_rad, c.tail_max_deflection_rad),
             flap_rad: limited(controls.flap_rad, c.flap.max_deflection_rad),
@@ -246,11 +293,12 @@ impl Deflections {
 
     /// The control factors of eqs 1.68 and 1.72, given sin δ_F and sin δ_A.
     #[inline(always)]
-    fn terms(&self, c: &AeroConstants, flap_sine: f64, aileron_sine: f64) -> ControlTerms {
+    fn terms(&self, c: &AeroConstants<R>, flap_sine: R, aileron_sine: R) -> ControlTerms<R> {
+        let one = R::splat(1.0);
         ControlTerms {
             tail_rad: self.tail_rad,
-            flap_lift_per_slope: controls::flap_lift_increment(1.0, c.flap.effectiveness, self.flap_rad, c.flap.span_integral),
-            aileron_roll_per_slope: controls::aileron_roll_increment(1.0, c.aileron.effectiveness, self.aileron_rad, c.aileron.span_integral),
+            flap_lift_per_slope: controls::flap_lift_increment(one, c.flap.effectiveness, self.flap_rad, c.flap.span_integral),
+            aileron_roll_per_slope: controls::aileron_roll_increment(one, c.aileron.effectiveness, self.aileron_rad, c.aileron.span_integral),
             control_drag_coefficient: drag::control_drag_from_sine(c.flap.drag_factor, flap_sine)
                 + drag::control_drag_from_sine(c.aileron.drag_factor, aileron_sine),
         }
@@ -259,30 +307,30 @@ impl Deflections {
 
 /// Phase 1 (SPEC_NOTES §4 steps 3–8): lift coefficients before the downwash lag.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LiftBeforeLag {
+pub struct LiftBeforeLag<R = f64> {
     /// a_W, per rad (eq 1.41).
-    pub wing_slope_per_rad: f64,
+    pub wing_slope_per_rad: R,
     /// a_T, per rad (eq 1.41).
-    pub tail_slope_per_rad: f64,
+    pub tail_slope_per_rad: R,
     /// C_LW = a_W α + ΔC_L,F (eqs 1.48, 1.72).
-    pub wing_lift_coefficient: f64,
+    pub wing_lift_coefficient: R,
     /// ΔC_M,F about the wing quarter-chord (eq 1.74 corrected).
-    pub flap_moment_coefficient: f64,
+    pub flap_moment_coefficient: R,
     /// C_LT0 = a_T(1 − ε_α)α + a_T δ_T (+ a_T q l_T/V with the tail q option) (eq 1.53).
-    pub tail_lift_coefficient_no_lag: f64,
+    pub tail_lift_coefficient_no_lag: R,
     /// C_LT,α̇ = a_T t′ ε_α, per rad/s (eq 1.53).
-    pub tail_lift_per_alpha_dot: f64,
+    pub tail_lift_per_alpha_dot: R,
     /// L0 = Q(S_W C_LW + S_T C_LT0), N.
-    pub lift_no_lag_n: f64,
+    pub lift_no_lag_n: R,
     /// L_α̇ = Q S_T C_LT,α̇, N per rad/s.
-    pub lift_per_alpha_dot: f64,
+    pub lift_per_alpha_dot: R,
     /// 1/V, 1/(m/s), shared with phase 2.
-    pub inverse_airspeed: f64,
+    pub inverse_airspeed: R,
 }
 
 /// Aerodynamics phase 1: SPEC_NOTES §4 steps 3–8.
 #[inline(always)]
-pub fn lift_before_lag(constants: &AeroConstants, inputs: &AeroInputs) -> LiftBeforeLag {
+pub fn lift_before_lag<R: Real>(constants: &AeroConstants<R>, inputs: &AeroInputs<R>) -> LiftBeforeLag<R> {
     let c = constants;
     let mach = inputs.mach;
     let wing_slope_per_rad = c.wing_slope.slope_per_rad(mach);
@@ -291,8 +339,8 @@ pub fn lift_before_lag(constants: &AeroConstants, inputs: &AeroInputs) -> LiftBe
     // Eq 1.72 (corrected): ΔC_L,F = a_W α_δ δ_F [I0(η_O) − I0(η_I)].
     let flap_lift = wing_slope_per_rad * inputs.controls.flap_lift_per_slope;
     let wing_lift_coefficient = wing_slope_per_rad * inputs.alpha_rad + flap_lift;
-    let inverse_airspeed = 1.0 / inputs.true_airspeed_mps;
-    let mut tail_alpha = (1.0 - downwash_gradient) * inputs.alpha_rad + inputs.controls.tail_rad;
+    let inverse_airspeed = R::splat(1.0) / inputs.true_airspeed_mps;
+    let mut tail_alpha = (R::splat(1.0) - downwash_gradient) * inputs.alpha_rad + inputs.controls.tail_rad;
     if c.tail_q_term {
         tail_alpha += inputs.pitch_rate_radps * c.tail_behind_cg_m * inverse_airspeed;
     }
@@ -315,27 +363,27 @@ pub fn lift_before_lag(constants: &AeroConstants, inputs: &AeroInputs) -> LiftBe
 }
 
 /// Outputs of the Aerodynamics block (Table 1.2: L, D, M, K) and the coefficients behind them.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AeroOutputs {
-    pub lift_n: f64,
-    pub drag_n: f64,
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AeroOutputs<R = f64> {
+    pub lift_n: R,
+    pub drag_n: R,
     /// M: pitching moment about the CG, N·m (> 0 nose up).
-    pub pitching_moment_nm: f64,
+    pub pitching_moment_nm: R,
     /// K: rolling moment about V, N·m (> 0 right wing down).
-    pub rolling_moment_nm: f64,
+    pub rolling_moment_nm: R,
     /// C_L = L/(Q S_W), total.
-    pub lift_coefficient: f64,
-    pub drag_coefficient: f64,
-    pub wing_lift_coefficient: f64,
-    pub tail_lift_coefficient: f64,
-    pub critical_mach: f64,
+    pub lift_coefficient: R,
+    pub drag_coefficient: R,
+    pub wing_lift_coefficient: R,
+    pub tail_lift_coefficient: R,
+    pub critical_mach: R,
     /// C_K, reference S_W b_W/2.
-    pub roll_coefficient: f64,
+    pub roll_coefficient: R,
 }
 
 /// Aerodynamics phase 2 (SPEC_NOTES §4 steps 9–12): forces and moments with the loop's α̇.
 #[inline(always)]
-pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeLag, alpha_dot_radps: f64) -> AeroOutputs {
+pub fn forces<R: Real>(constants: &AeroConstants<R>, inputs: &AeroInputs<R>, lift: &LiftBeforeLag<R>, alpha_dot_radps: R) -> AeroOutputs<R> {
     let c = constants;
     let qbar = inputs.dynamic_pressure_pa;
     let tail_lift_coefficient = lift.tail_lift_coefficient_no_lag + lift.tail_lift_per_alpha_dot * alpha_dot_radps;
@@ -360,7 +408,7 @@ pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeL
             - c.tail_area_m2 * c.tail_behind_cg_m * tail_lift_coefficient
             + c.wing_area_m2 * c.wing_chord_m * lift.flap_moment_coefficient);
     // Eqs 1.61–1.63 (corrected) and 1.72: roll damping and aileron.
-    let reduced_roll_rate = 0.5 * c.wing_span_m * inputs.roll_rate_radps * lift.inverse_airspeed;
+    let reduced_roll_rate = c.wing_span_m * 0.5 * inputs.roll_rate_radps * lift.inverse_airspeed;
     // Eq 1.72 (corrected): ΔC_K = −a_W α_δ δ_A [I1(η_O) − I1(η_I)].
     let roll_coefficient = lift_distribution::roll_damping_coefficient(lift.wing_slope_per_rad, reduced_roll_rate, c.second_moment)
         + lift.wing_slope_per_rad * inputs.controls.aileron_roll_per_slope;
@@ -377,3 +425,16 @@ pub fn forces(constants: &AeroConstants, inputs: &AeroInputs, lift: &LiftBeforeL
         roll_coefficient,
     }
 }
+
+crate::lane_accessor!(AeroOutputs {
+    lift_n,
+    drag_n,
+    pitching_moment_nm,
+    rolling_moment_nm,
+    lift_coefficient,
+    drag_coefficient,
+    wing_lift_coefficient,
+    tail_lift_coefficient,
+    critical_mach,
+    roll_coefficient,
+});

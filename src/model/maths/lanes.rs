@@ -28,9 +28,11 @@ pub fn sin_cos(x: &[f64; LANES]) -> ([f64; LANES], [f64; LANES]) {
     for lane in 0..LANES {
         (sin[lane], cos[lane]) = sin_cos_reduced(x[lane]);
     }
-    for lane in 0..LANES {
-        if !(x[lane].abs() < REDUCTION_LIMIT) {
-            (sin[lane], cos[lane]) = sin_cos_outside_range(x[lane]);
+    if any_lane(x, |x| !(x.abs() < REDUCTION_LIMIT)) {
+        for lane in 0..LANES {
+            if !(x[lane].abs() < REDUCTION_LIMIT) {
+                (sin[lane], cos[lane]) = sin_cos_outside_range(x[lane]);
+            }
         }
     }
     (sin, cos)
@@ -42,7 +44,7 @@ pub fn exp(x: &[f64; LANES]) -> [f64; LANES] {
     if cfg!(feature = "libm-maths") {
         return x.map(super::exp);
     }
-    lanewise(x, exp_in_range, |x| x >= EXP_MIN && x <= EXP_MAX, exp_outside_range)
+    lanewise(x, exp_in_range, |x| (x >= EXP_MIN) & (x <= EXP_MAX), exp_outside_range)
 }
 
 /// ln x of every lane; identical to [`super::ln`] lane by lane.
@@ -51,7 +53,7 @@ pub fn ln(x: &[f64; LANES]) -> [f64; LANES] {
     if cfg!(feature = "libm-maths") {
         return x.map(super::ln);
     }
-    lanewise(x, ln_normal, |x| x >= f64::MIN_POSITIVE && x <= f64::MAX, ln_outside_range)
+    lanewise(x, ln_normal, |x| (x >= f64::MIN_POSITIVE) & (x <= f64::MAX), ln_outside_range)
 }
 
 /// `fast` on every lane (the vectorised loop), then `fallback` on the lanes outside its range.
@@ -61,12 +63,21 @@ fn lanewise(x: &[f64; LANES], fast: impl Fn(f64) -> f64, in_range: impl Fn(f64) 
     for lane in 0..LANES {
         out[lane] = fast(x[lane]);
     }
-    for lane in 0..LANES {
-        if !in_range(x[lane]) {
-            out[lane] = fallback(x[lane]);
+    if any_lane(x, |x| !in_range(x)) {
+        for lane in 0..LANES {
+            if !in_range(x[lane]) {
+                out[lane] = fallback(x[lane]);
+            }
         }
     }
     out
+}
+
+/// True when `test` holds for any lane: one vector comparison and a mask test, so the
+/// common case (every lane in range) costs no branch per lane.
+#[inline(always)]
+fn any_lane(x: &[f64; LANES], test: impl Fn(f64) -> bool) -> bool {
+    x.iter().fold(false, |any, &x| any | test(x))
 }
 
 /// The instruction sets the fleet kernel is compiled for, one chosen per process at run

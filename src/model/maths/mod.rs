@@ -12,7 +12,10 @@
 
 pub mod exp_log;
 pub mod lanes;
+pub mod real;
 pub mod trig;
+
+pub use real::{F64s, Flags, Mask, Real};
 
 /// (sin x, cos x).
 #[inline(always)]

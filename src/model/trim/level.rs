@@ -8,7 +8,7 @@
 use super::{Condition, TrimError, TrimPoint, check_aero_limits, check_thrust, flight_condition, trim_point};
 use crate::aero::lift_slope::wing_lift_slope_per_rad;
 use crate::airspeed::SpeedSpec;
-use crate::propulsion::{self, ThrustModel};
+use crate::propulsion::{self, ThrustKind};
 use crate::{Controls, FlightModel, State, environment};
 
 /// α and δ_T of the closed form at a condition, rad.
@@ -47,7 +47,7 @@ fn level_state(condition: &Condition, alpha_rad: f64, omega: f64) -> State {
 /// irrelevant at q = 0). Returns [`TrimError::ClosedFormNotApplicable`] for the
 /// Bartel–Young engine.
 pub fn closed_form_level_trim(model: &FlightModel, altitude_m: f64, speed: SpeedSpec) -> Result<TrimPoint, TrimError> {
-    if !matches!(model.engine.thrust_model, ThrustModel::Simple) {
+    if model.engine.kind() != ThrustKind::Simple {
         let reason = "the eq 1.31 quadratic needs the chapter's simple engine".to_string();
         return Err(TrimError::ClosedFormNotApplicable { reason });
     }
@@ -58,7 +58,7 @@ pub fn closed_form_level_trim(model: &FlightModel, altitude_m: f64, speed: Speed
     // Drag at L = W from the model itself (α̇ = 0 here, so L = W exactly).
     let physics = model.physics(&level_state(&condition, alpha_rad, 1.0), &controls);
     let delta_rel = physics.outputs.environment.atmosphere.delta_rel;
-    let thrust_ratio = physics.interface.drag_n / (f64::from(model.engine.count) * delta_rel * model.engine.max_gross_thrust_n);
+    let thrust_ratio = physics.interface.drag_n / (model.engine.count * delta_rel * model.engine.max_gross_thrust_n);
     // No real root: the thrust needed is below the minimum of eq 1.31 (so below idle too);
     // ω = 0 then stands for "below idle" in the thrust check.
     let omega = propulsion::speed_for_thrust_ratio(thrust_ratio, condition.mach, &model.engine).unwrap_or(0.0);

@@ -1,0 +1,298 @@
+//! The number type the blocks are written over: [`f64`] for one aircraft, [`F64s`] for a
+//! batch of [`LANES`] aircraft in vector lanes. One source, two widths.
+//!
+//! Every operation of [`Real`] is, lane by lane, the scalar `f64` operation (IEEE +, −, ×,
+//! ÷, √ and the seam's sin, cos, exp, ln, which are built from those only), so a block
+//! evaluated over [`F64s`] gives in each lane exactly the bits it gives over `f64`, on every
+//! instruction set. Branches on the state become [`Real::select`] on a mask; branches on an
+//! aircraft's options stay branches, since a batch shares its options (see
+//! `crate::step`).
+
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
+
+use super::lanes::{self, LANES};
+
+/// A comparison's result: `bool` for one aircraft, one flag per lane for a batch.
+pub trait Mask: Copy + std::ops::BitAnd<Output = Self> {
+    /// True when any lane is set (a batch-level test, never a per-lane branch).
+    fn any(self) -> bool;
+}
+
+impl Mask for bool {
+    #[inline(always)]
+    fn any(self) -> bool {
+        self
+    }
+}
+
+/// The arithmetic a block may use on a state-dependent quantity.
+pub trait Real:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + std::fmt::Debug
+    + PartialEq
+    + Default
+{
+    type Mask: Mask;
+    /// Every lane `value`.
+    fn splat(value: f64) -> Self;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    /// `f64::max` lane by lane (a NaN argument yields the other).
+    fn max(self, other: Self) -> Self;
+    /// `f64::min` lane by lane.
+    fn min(self, other: Self) -> Self;
+    /// `f64::clamp` lane by lane for `low ≤ high` (never panics).
+    #[inline(always)]
+    fn clamp(self, low: Self, high: Self) -> Self {
+        let above_low = Self::select(self.lt(low), low, self);
+        Self::select(above_low.gt(high), high, above_low)
+    }
+    fn lt(self, other: Self) -> Self::Mask;
+    fn le(self, other: Self) -> Self::Mask;
+    fn gt(self, other: Self) -> Self::Mask;
+    /// `when_true` where `mask` is set, else `when_false`.
+    fn select(mask: Self::Mask, when_true: Self, when_false: Self) -> Self;
+    /// The seam's (sin, cos) ([`super::sin_cos`]).
+    fn sin_cos(self) -> (Self, Self);
+    /// The seam's eˣ ([`super::exp`]).
+    fn exp(self) -> Self;
+    /// The seam's ln x ([`super::ln`]).
+    fn ln(self) -> Self;
+    /// xʸ for x > 0 as exp(y ln x) ([`super::pow_positive`]).
+    #[inline(always)]
+    fn pow_positive(self, exponent: f64) -> Self {
+        (self.ln() * exponent).exp()
+    }
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(value: f64) -> Self {
+        value
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f64::max(self, other)
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        f64::min(self, other)
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> bool {
+        self <= other
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn select(mask: bool, when_true: Self, when_false: Self) -> Self {
+        if mask { when_true } else { when_false }
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        super::sin_cos(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        super::exp(self)
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        super::ln(self)
+    }
+}
+
+/// [`LANES`] independent `f64`, one per aircraft of a batch. Plain arrays whose loops LLVM
+/// turns into vector instructions of the instruction set the kernel is compiled for
+/// ([`super::lanes::run_on`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(transparent)]
+pub struct F64s(pub [f64; LANES]);
+
+/// One flag per lane of an [`F64s`] comparison.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(transparent)]
+pub struct Flags(pub [bool; LANES]);
+
+impl std::ops::BitAnd for Flags {
+    type Output = Flags;
+    #[inline(always)]
+    fn bitand(self, other: Flags) -> Flags {
+        Flags(std::array::from_fn(|lane| self.0[lane] & other.0[lane]))
+    }
+}
+
+impl Mask for Flags {
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0.iter().fold(false, |any, &flag| any | flag)
+    }
+}
+
+impl F64s {
+    /// Lane `lane`.
+    #[inline(always)]
+    pub fn lane(self, lane: usize) -> f64 {
+        self.0[lane]
+    }
+
+    /// `value(lane)` in each lane.
+    #[inline(always)]
+    pub fn from_fn(value: impl FnMut(usize) -> f64) -> Self {
+        F64s(std::array::from_fn(value))
+    }
+
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        F64s(self.0.map(f))
+    }
+
+    #[inline(always)]
+    fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        F64s(std::array::from_fn(|lane| f(self.0[lane], other.0[lane])))
+    }
+
+    #[inline(always)]
+    fn compare(self, other: Self, f: impl Fn(f64, f64) -> bool) -> Flags {
+        Flags(std::array::from_fn(|lane| f(self.0[lane], other.0[lane])))
+    }
+}
+
+macro_rules! lane_operator {
+    ($trait:ident, $method:ident, $op:tt) => {
+        impl $trait for F64s {
+            type Output = F64s;
+            #[inline(always)]
+            fn $method(self, other: F64s) -> F64s {
+                self.zip(other, |a, b| a $op b)
+            }
+        }
+        impl $trait<f64> for F64s {
+            type Output = F64s;
+            #[inline(always)]
+            fn $method(self, other: f64) -> F64s {
+                self.map(|a| a $op other)
+            }
+        }
+        impl $trait<F64s> for f64 {
+            type Output = F64s;
+            #[inline(always)]
+            fn $method(self, other: F64s) -> F64s {
+                other.map(|b| self $op b)
+            }
+        }
+    };
+}
+
+lane_operator!(Add, add, +);
+lane_operator!(Sub, sub, -);
+lane_operator!(Mul, mul, *);
+lane_operator!(Div, div, /);
+
+impl Neg for F64s {
+    type Output = F64s;
+    #[inline(always)]
+    fn neg(self) -> F64s {
+        self.map(|a| -a)
+    }
+}
+
+impl AddAssign for F64s {
+    #[inline(always)]
+    fn add_assign(&mut self, other: F64s) {
+        *self = *self + other;
+    }
+}
+
+impl Real for F64s {
+    type Mask = Flags;
+    #[inline(always)]
+    fn splat(value: f64) -> Self {
+        F64s([value; LANES])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(f64::sqrt)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        self.map(f64::abs)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        self.zip(other, f64::max)
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        self.zip(other, f64::min)
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> Flags {
+        self.compare(other, |a, b| a < b)
+    }
+    #[inline(always)]
+    fn le(self, other: Self) -> Flags {
+        self.compare(other, |a, b| a <= b)
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> Flags {
+        self.compare(other, |a, b| a > b)
+    }
+    #[inline(always)]
+    fn select(mask: Flags, when_true: Self, when_false: Self) -> Self {
+        F64s(std::array::from_fn(|lane| if mask.0[lane] { when_true.0[lane] } else { when_false.0[lane] }))
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let (sin, cos) = lanes::sin_cos(&self.0);
+        (F64s(sin), F64s(cos))
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        F64s(lanes::exp(&self.0))
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        F64s(lanes::ln(&self.0))
+    }
+}
+
+/// `impl Name<F64s> { fn lane(&self, lane) -> Name }` for a struct whose listed fields are
+/// all [`F64s`] or structs with such a `lane` accessor: one aircraft's values out of a batch.
+#[macro_export]
+macro_rules! lane_accessor {
+    ($name:ident { $($field:ident),* $(,)? }) => {
+        impl $name<$crate::maths::F64s> {
+            /// The values of lane `lane`.
+            #[inline(always)]
+            pub fn lane(&self, lane: usize) -> $name {
+                $name { $($field: self.$field.lane(lane)),* }
+            }
+        }
+    };
+}
