@@ -414,3 +414,87 @@ fn merge_never_writes_over_a_shard_and_names_the_shard_given_twice() {
     assert!(merge(&[&second, &first], &merged).status.success());
     assert_eq!(std::fs::read_to_string(merged.join("outcomes.csv")).unwrap().lines().count(), 25, "24 samples and the header");
 }
+
+/// A folder of fake Slurm commands, bash scripts that answer as the real ones would: `sbatch`
+/// gives job ids 1001, 1002, …; `sacct` prints `sacct.out` (and records its arguments) or, with
+/// `sacct.fail`, prints that to stderr and exits 1 as a cluster without accounting does; there
+/// is no `squeue` unless `squeue.out` is given (the test writes it).
+fn fake_slurm(name: &str) -> PathBuf {
+    let bin = scratch(name);
+    std::fs::create_dir_all(&bin).unwrap();
+    let scripts = [
+        ("sbatch", "[ \"$1\" = --version ] && { echo 'slurm 24.11.5'; exit 0; }\nn=$(( $(<\"$dir/sbatch.count\") + 1 )) 2>/dev/null || n=1001\necho \"$n\" > \"$dir/sbatch.count\"\necho \"$n\"\n"),
+        ("sacct", "echo \"$*\" >> \"$dir/sacct.args\"\nif [ -e \"$dir/sacct.fail\" ]; then echo \"$(<\"$dir/sacct.fail\")\" >&2; exit 1; fi\necho -n \"$(<\"$dir/sacct.out\")\"\n"),
+        ("squeue", "[ -e \"$dir/squeue.out\" ] || { echo 'squeue: error: Unable to contact slurm controller (connect failure)' >&2; exit 1; }\necho -n \"$(<\"$dir/squeue.out\")\"\n"),
+    ];
+    for (tool, body) in scripts {
+        let path = bin.join(tool);
+        std::fs::write(&path, format!("#!/bin/bash\ndir='{}'\n{body}", bin.display())).unwrap();
+        std::fs::set_permissions(&path, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
+    }
+    std::fs::write(bin.join("sbatch.count"), "1000").unwrap();
+    bin
+}
+
+#[test]
+fn status_reads_sacct_for_failed_running_and_completed_tasks_and_survives_its_failure() {
+    // No live cluster keeps accounting (tests/slurm/start.sh has no slurmdbd), so sacct's
+    // output is faked: the same lines `sacct --noheader --parsable2 --allocations` prints.
+    let bin = fake_slurm("fake-bin");
+    let study = scratch("sacct-study");
+    let skyfleet = |args: &[&str]| {
+        let mut command = Command::new(SKYFLEET);
+        command.env("PATH", &bin).args(args);
+        command
+    };
+    let stdout = succeed(skyfleet(&["slurm", "submit", &scene("glide_drag_mc"), "--shards", "4", "--samples", "8", "--seed", "5", "--out", study.to_str().unwrap()]));
+    assert!(stdout.contains("submitted array job 1001: shards 0-3 of 4 (") && stdout.contains("submitted merge job 1002 after array job 1001 (afterok)"), "{stdout}");
+    // Shard 2's task completed and left its shard; shard 3's completed and left none.
+    succeed(Command::new(SKYFLEET).args(["montecarlo", &scene("glide_drag_mc"), "--samples", "8", "--seed", "5", "--shard", "2/4", "--no-plots", "--quiet", "--out"]).arg(study.join("shards/shard-2")));
+    std::fs::write(study.join("slurm/logs/shard-0.job-1001.log"), "flying\nerror: recording: cannot create /scratch/x: No space left on device\n").unwrap();
+    std::fs::write(bin.join("sacct.out"), "1001_0|FAILED\n1001_0.batch|FAILED\n1001_1|RUNNING\n1001_2|COMPLETED\n1001_3|CANCELLED by 0\n1002|PENDING\n").unwrap();
+    let status = succeed(skyfleet(&["slurm", "status", study.to_str().unwrap()]));
+    let log0 = study.join("slurm/logs/shard-0.job-1001.log");
+    let expected = [
+        format!("shard 0     failed   samples 0..2: job 1001_0 FAILED, no complete shard; {}: \"error: recording: cannot create /scratch/x: No space left on device\"\n", log0.display()),
+        "shard 1     running  samples 2..4: job 1001_1 RUNNING\n".to_string(),
+        "shard 2     done     samples 4..6: 2 samples\n".to_string(),
+        "shard 3     failed   samples 6..8: job 1001_3 CANCELLED, no complete shard\n".to_string(),
+        "merge       not yet  job 1002 PENDING\n1 done, 1 running, 2 failed, 0 missing of 4 shards\n".to_string(),
+    ];
+    for line in &expected {
+        assert!(status.contains(line.as_str()), "{line} in\n{status}");
+    }
+    assert!(!status.contains("neither squeue nor sacct"), "{status}");
+    assert_eq!(std::fs::read_to_string(bin.join("sacct.args")).unwrap(), "--noheader --parsable2 --allocations --format=JobID,State --jobs=1001,1002\n");
+    let report: serde_json::Value = serde_json::from_str(&succeed(skyfleet(&["slurm", "status", study.to_str().unwrap(), "--json"]))).unwrap();
+    let states: Vec<(&str, &str)> = report["shards"].as_array().unwrap().iter().map(|s| (s["state"].as_str().unwrap(), s["scheduler_state"].as_str().unwrap())).collect();
+    assert_eq!(states, [("failed", "FAILED"), ("running", "RUNNING"), ("done", "COMPLETED"), ("failed", "CANCELLED")]);
+    assert_eq!((report["merge_state"].as_str(), report["scheduler"].as_bool()), (Some("PENDING"), Some(true)));
+
+    // squeue's answer (the controller's, newer) wins over sacct's.
+    std::fs::write(bin.join("squeue.out"), "1001_1|COMPLETING\n").unwrap();
+    let status = succeed(skyfleet(&["slurm", "status", study.to_str().unwrap()]));
+    assert!(status.contains("shard 1     running  samples 2..4: job 1001_1 COMPLETING\n") && status.contains("shard 0     failed   samples 0..2: job 1001_0 FAILED"), "{status}");
+    std::fs::remove_file(bin.join("squeue.out")).unwrap();
+
+    // sacct exits non-zero (no accounting) and squeue cannot answer: the folders and logs
+    // alone, said so; a task that left a log without a shard is failed, the others missing.
+    std::fs::write(bin.join("sacct.fail"), "sacct: error: Slurm accounting storage is disabled").unwrap();
+    let output = skyfleet(&["slurm", "status", study.to_str().unwrap()]).output().unwrap();
+    let status = text(&output.stdout);
+    assert_eq!((output.status.code(), text(&output.stderr)), (Some(0), String::new()), "{status}");
+    let expected = [
+        format!("shard 0     failed   samples 0..2: no complete shard, and no squeue or sacct to tell whether job 1001_0 still runs; {}: \"error: recording: cannot create /scratch/x: No space left on device\"\n", log0.display()),
+        "shard 1     missing  samples 2..4: job 1001_1 has not started (no squeue or sacct to ask)\n".to_string(),
+        "shard 2     done     samples 4..6: 2 samples\n".to_string(),
+        "merge       not yet  job 1002\n1 done, 0 running, 1 failed, 2 missing of 4 shards\n(neither squeue nor sacct answered: states from the shard folders and logs alone)\n".to_string(),
+    ];
+    for line in &expected {
+        assert!(status.contains(line.as_str()), "{line} in\n{status}");
+    }
+    // sacct fails but squeue answers: squeue's states, no warning.
+    std::fs::write(bin.join("squeue.out"), "1001_0|FAILED\n1001_1|RUNNING\n1001_3|PENDING\n1002|PENDING\n").unwrap();
+    let status = succeed(skyfleet(&["slurm", "status", study.to_str().unwrap()]));
+    assert!(status.contains("shard 3     running  samples 6..8: job 1001_3 PENDING\n") && !status.contains("neither squeue nor sacct"), "{status}");
+}
