@@ -13,6 +13,8 @@
 //!     the step pass), statistics, plots.
 //!   - [`analysis`]: trim, linearisation and atmosphere results as data, shared by the
 //!     commands and the Python bindings (`python/`).
+//!   - [`outputs`]: the checks on a run's output paths, shared by the commands and the
+//!     Python bindings.
 //!   - [`cli`]: the `skyfleet` commands.
 
 pub use skyfleet_model as model;
@@ -23,4 +25,5 @@ pub use skyfleet_systems::plain_loop;
 pub mod analysis;
 pub mod cli;
 pub mod montecarlo;
+pub mod outputs;
 pub mod record;

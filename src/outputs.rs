@@ -1,13 +1,14 @@
-//! Checks on a command's output paths, made before any work: an output is never one of the
-//! command's inputs, never another of its outputs, never a folder, and never an unrecovered
-//! `.part` recording of a killed run (unless `--force`).
+//! Checks on a run's output paths, made before any work, by the command line (`run`,
+//! `merge`) and the Python bindings (`Fleet.from_scene(record=…)`) alike: an output is never
+//! one of the run's inputs, never another of its outputs, never a folder, and never an
+//! unrecovered `.part` recording of a killed run (unless forced). Errors are one line.
 
 use std::path::{Path, PathBuf};
 
-use super::CliError;
 use crate::record;
+use crate::scene::Scene;
 
-/// One output of a command: the option that named it and the path.
+/// One output of a run: the option (or keyword) that named it and the path.
 pub struct Output<'a> {
     pub flag: &'a str,
     pub path: &'a Path,
@@ -15,14 +16,34 @@ pub struct Output<'a> {
     pub recording: bool,
 }
 
+/// Whether an unrecovered `.part` may be replaced, and the option that says so (named in the
+/// refusal; `None` where the caller has no such option).
+#[derive(Clone, Copy, Debug)]
+pub struct Force<'a> {
+    pub given: bool,
+    pub option: Option<&'a str>,
+}
+
+impl Force<'_> {
+    /// No way to force: an unrecovered `.part` is always refused.
+    pub const NEVER: Force<'static> = Force { given: false, option: None };
+}
+
+/// The scene file and its aircraft files: what no output of a run of it may replace.
+pub fn scene_inputs(scene: &Scene) -> Vec<PathBuf> {
+    let folder = scene.path.parent().unwrap_or(Path::new("."));
+    let aircraft = scene.file.aircraft.values().filter_map(|source| source.file.as_ref()).map(|file| folder.join(file));
+    std::iter::once(scene.path.clone()).chain(aircraft).collect()
+}
+
 /// Refuses outputs that would replace an input, another output or a folder, or an
-/// unrecovered `.part` file (unless `force`). Call before flying.
-pub fn check(inputs: &[PathBuf], outputs: &[Output<'_>], force: bool) -> Result<(), CliError> {
+/// unrecovered `.part` file (unless forced). Call before flying.
+pub fn check(inputs: &[PathBuf], outputs: &[Output<'_>], force: Force<'_>) -> Result<(), String> {
     let inputs: Vec<PathBuf> = inputs.iter().map(|p| identity(p)).collect();
     let mut taken: Vec<(PathBuf, &str)> = Vec::new();
     for output in outputs {
         if output.path.is_dir() {
-            return Err(CliError::input(format!("{} {} is a folder: name a file", output.flag, output.path.display())));
+            return Err(format!("{} {} is a folder: name a file", output.flag, output.path.display()));
         }
         if output.recording {
             check_part(output, force)?;
@@ -30,20 +51,20 @@ pub fn check(inputs: &[PathBuf], outputs: &[Output<'_>], force: bool) -> Result<
         for written in written_files(output) {
             let written = identity(&written);
             if inputs.contains(&written) {
-                return Err(CliError::input(format!(
+                return Err(format!(
                     "{} {} would replace an input of this run ({}): choose another path",
                     output.flag,
                     output.path.display(),
                     written.display()
-                )));
+                ));
             }
             if let Some((_, other)) = taken.iter().find(|(path, _)| *path == written) {
-                return Err(CliError::input(format!(
+                return Err(format!(
                     "{} {} names the same file as {other} ({}): give each output its own path",
                     output.flag,
                     output.path.display(),
                     written.display()
-                )));
+                ));
             }
             taken.push((written, output.flag));
         }
@@ -52,14 +73,15 @@ pub fn check(inputs: &[PathBuf], outputs: &[Output<'_>], force: bool) -> Result<
 }
 
 /// An unrecovered `.part` of an earlier, killed run is data: never replaced silently.
-fn check_part(output: &Output<'_>, force: bool) -> Result<(), CliError> {
+fn check_part(output: &Output<'_>, force: Force<'_>) -> Result<(), String> {
     let part = record::part_path(output.path);
-    if part.exists() && !force {
-        return Err(CliError::input(format!(
-            "{} is an unfinished recording of an interrupted run: `skyfleet recover {}` rescues it, or --force replaces it",
+    if part.exists() && !force.given {
+        let other_way = force.option.map_or("remove it to replace it".to_string(), |option| format!("{option} replaces it"));
+        return Err(format!(
+            "{} is an unfinished recording of an interrupted run: `skyfleet recover {}` rescues it, or {other_way}",
             part.display(),
             part.display()
-        )));
+        ));
     }
     Ok(())
 }

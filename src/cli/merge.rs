@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::CliError;
 use super::montecarlo::requirements_verdict;
-use super::outputs::{self, Output};
+use crate::outputs::{self, Force, Output};
 use crate::montecarlo::shard_dir::{self, WATCH_FILE};
 use crate::record;
 use crate::montecarlo::files::{OutcomeTable, summary_table};
@@ -83,7 +83,7 @@ fn check_outputs(folders: &[PathBuf], out: &Path) -> Result<(), CliError> {
     let inputs: Vec<PathBuf> = folders.iter().flat_map(|folder| MERGED_FILES.map(|(name, _)| folder.join(name))).collect();
     let paths = MERGED_FILES.map(|(name, recording)| (out.join(name), recording));
     let outputs: Vec<Output<'_>> = paths.iter().map(|(path, recording)| Output { flag: "--out", path, recording: *recording }).collect();
-    outputs::check(&inputs, &outputs, false)
+    outputs::check(&inputs, &outputs, Force::NEVER).map_err(CliError::input)
 }
 
 /// Copies a shard's watch recording and the viewers' files beside it into `out`.

@@ -9,7 +9,6 @@ mod inspect;
 mod linearize;
 mod merge;
 mod montecarlo;
-mod outputs;
 mod record_demo;
 mod recover;
 mod run;

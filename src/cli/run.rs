@@ -4,7 +4,8 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::{CliError, outputs};
+use super::CliError;
+use crate::outputs::{self, Force};
 use crate::montecarlo::Study;
 use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, scene_recording};
 use crate::scene::{self, GroupSetup, Scene};
@@ -119,13 +120,6 @@ fn apply_overrides(scene: &mut Scene, args: &RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The scene and its aircraft files: what no output may replace.
-fn input_files(scene: &Scene) -> Vec<PathBuf> {
-    let folder = scene.path.parent().unwrap_or(Path::new("."));
-    let aircraft = scene.file.aircraft.values().filter_map(|source| source.file.as_ref()).map(|file| folder.join(file));
-    std::iter::once(scene.path.clone()).chain(aircraft).collect()
-}
-
 /// Refuses, before flying, outputs that would replace an input, each other, a folder or an
 /// unrecovered recording.
 fn check_outputs(scene: &Scene, args: &RunArgs) -> Result<(), CliError> {
@@ -140,7 +134,7 @@ fn check_outputs(scene: &Scene, args: &RunArgs) -> Result<(), CliError> {
             outputs.push(outputs::Output { flag, path, recording: false });
         }
     }
-    outputs::check(&input_files(scene), &outputs, args.force)
+    outputs::check(&outputs::scene_inputs(scene), &outputs, Force { given: args.force, option: Some("--force") }).map_err(CliError::input)
 }
 
 /// Where the run records: `--out`, else the scene's `[output] mcap`; none with `--no-record`.
