@@ -351,3 +351,65 @@ fn a_requirement_not_shown_fails_the_run_with_exit_code_4_after_writing_its_file
     assert_eq!(output.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&output.stderr).contains("--sampling `halton` is not a sampling plan (random, sobol, latin_hypercube)"));
 }
+
+/// The metadata record of a finished recording.
+fn recording_metadata(bytes: &[u8]) -> std::collections::BTreeMap<String, String> {
+    let summary = Summary::read(bytes).unwrap().expect("a finished recording");
+    let index = summary.metadata_indexes.iter().find(|m| m.name == "skyfleet").expect("skyfleet metadata");
+    mcap::read::metadata(bytes, index).unwrap().metadata
+}
+
+#[test]
+fn a_watch_list_spanning_shards_merges_into_the_one_process_recording_byte_for_byte() {
+    // Before: each shard recorded its watched samples under shard-local fleet ids with its own
+    // fleet size as `aircraft`, and `merge` copied a recording only when one shard had it, so
+    // the merged folder of this study had no watch.mcap at all.
+    let dir = out_dir("mc-cli", "spanning-scene");
+    let scene = dir.join("glide_watch_mc.toml");
+    let transport = std::fs::canonicalize("scenes/aircraft/transport.toml").unwrap();
+    let text = std::fs::read_to_string("scenes/studies/glide_drag_mc.toml").unwrap().replace("../aircraft/transport.toml", transport.to_str().unwrap()).replace("watch = [0, 1]", "watch = [7, 1, 4]");
+    std::fs::write(&scene, text).unwrap();
+    let fly_scene = |name: &str, extra: &[&str]| {
+        let out = out_dir("mc-cli", name);
+        let mut args = vec!["montecarlo", scene.to_str().unwrap(), "--samples", "9", "--threads", "2", "--no-plots", "--quiet", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        skyfleet_ok(&args);
+        out
+    };
+    let whole = fly_scene("spanning-whole", &[]);
+    let shards: Vec<PathBuf> = (0..3).map(|k| fly_scene(&format!("spanning-{k}"), &["--shard", &format!("{k}/3")])).collect();
+    let merged = out_dir("mc-cli", "spanning-merged");
+    let mut args: Vec<&str> = vec!["merge"];
+    args.extend(shards.iter().rev().map(|s| s.to_str().unwrap()));
+    args.extend(["--out", merged.to_str().unwrap(), "--no-plots"]);
+    let stdout = skyfleet_ok(&args);
+    assert!(stdout.contains("watch.mcap: the watch list's recording, merged from 3 shards' recordings"), "{stdout}");
+
+    let one = std::fs::read(whole.join("watch.mcap")).unwrap();
+    let metadata = recording_metadata(&one);
+    assert_eq!((metadata["aircraft"].as_str(), metadata["watch_list"].as_str()), ("9", "7,1,4"), "the study's size and sample ids");
+    for shard in &shards {
+        let part = std::fs::read(shard.join("watch.mcap")).unwrap();
+        assert_eq!(recording_metadata(&part), metadata, "{}: every shard records the study's metadata", shard.display());
+    }
+    let messages = |bytes: &[u8]| -> Vec<(String, u32, u64, u64, Vec<u8>)> {
+        MessageStream::new(bytes).unwrap().map(|m| m.unwrap()).map(|m| (m.channel.topic.clone(), m.sequence, m.log_time, m.publish_time, m.data.into_owned())).collect()
+    };
+    let merged_bytes = std::fs::read(merged.join("watch.mcap")).expect("the merged folder has the watch recording");
+    let (expected, got) = (messages(&one), messages(&merged_bytes));
+    assert!(expected.len() > 3 * 3 * 400, "{} messages", expected.len());
+    assert_eq!(got.len(), expected.len());
+    assert!(got == expected, "every message (topic, sequence, times, bytes) is the one-process run's");
+    // The samples are named by sample index; each lands once (a ground_contact event each).
+    for sample in [7, 1, 4] {
+        assert!(expected.iter().any(|m| m.0 == format!("/aircraft/{sample:04}/state")), "sample {sample} has its topics");
+    }
+    let events: Vec<u32> = expected.iter().filter(|m| m.0 == "/events").map(|m| <skyfleet::record::schema::Event as prost::Message>::decode(m.4.as_slice()).unwrap().id).collect();
+    assert_eq!(events.iter().filter(|&&id| id == 4).count(), 1, "{events:?}");
+    assert!(events.iter().all(|id| [1, 4, 7].contains(id)), "only the watched samples' events: {events:?}");
+    assert!(merged_bytes == one, "the merged watch.mcap is the one-process file byte for byte");
+    for file in ["watch.foxglove-layout.json", "watch.rbl"] {
+        assert!(std::fs::read(merged.join(file)).unwrap() == std::fs::read(whole.join(file)).unwrap(), "{file}");
+    }
+    assert_every_reader_accepts(&merged_bytes);
+}

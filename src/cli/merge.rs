@@ -2,7 +2,8 @@
 //! table, statistics and trajectory fan a single run gives (byte for byte), with the plots.
 //! Shard folders with manifests must be one study's, each shard once, none missing
 //! (`montecarlo::shard_dir::check_set`); the merged files never replace the shards' own.
-//! When one shard holds the watch list's recording, it is copied beside the merged files.
+//! The shards' watch recordings are merged into the one-process run's `watch.mcap`, byte for
+//! byte (`record::merge`).
 
 use std::path::{Path, PathBuf};
 
@@ -57,8 +58,9 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
         }
     }
     let recordings = shard_dir::watch_recordings(&args.folders);
-    if let [folder] = recordings.as_slice() {
-        copy_recording(folder, &args.out)?;
+    if !recordings.is_empty() {
+        let parts: Vec<PathBuf> = recordings.iter().map(|folder| folder.join(WATCH_FILE)).collect();
+        record::merge::merge_recordings(&parts, &args.out.join(WATCH_FILE)).map_err(|e| CliError::input(format!("merge: {e}")))?;
     }
     if !args.quiet {
         print!("{}{}", summary_table(&summary), requirements_table(&summary.requirements));
@@ -66,10 +68,8 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
         if fan.is_none() {
             println!("  no trajectory fan: a folder has no {FAN_FILE}");
         }
-        match recordings.as_slice() {
-            [] => {}
-            [folder] => println!("  {WATCH_FILE}: the watch list's recording, copied from {}", folder.display()),
-            several => println!("  {WATCH_FILE}: the watch list is recorded in {} shards, each in its folder's {WATCH_FILE}", several.len()),
+        if !recordings.is_empty() {
+            println!("  {WATCH_FILE}: the watch list's recording, merged from {} shards' recordings", recordings.len());
         }
     }
     requirements_verdict(&summary, args.fail_on_requirement)
@@ -84,14 +84,4 @@ fn check_outputs(folders: &[PathBuf], out: &Path) -> Result<(), CliError> {
     let paths = MERGED_FILES.map(|(name, recording)| (out.join(name), recording));
     let outputs: Vec<Output<'_>> = paths.iter().map(|(path, recording)| Output { flag: "--out", path, recording: *recording }).collect();
     outputs::check(&inputs, &outputs, Force::NEVER).map_err(CliError::input)
-}
-
-/// Copies a shard's watch recording and the viewers' files beside it into `out`.
-fn copy_recording(folder: &Path, out: &Path) -> Result<(), CliError> {
-    let recording = folder.join(WATCH_FILE);
-    for from in std::iter::once(recording.clone()).chain(record::sibling_files(&recording)).filter(|p| p.is_file()) {
-        let to = out.join(from.file_name().expect("a file name"));
-        std::fs::copy(&from, &to).map_err(|e| CliError { message: format!("cannot copy {} to {}: {e}", from.display(), to.display()), exit_code: 1 })?;
-    }
-    Ok(())
 }

@@ -320,10 +320,13 @@ impl Study {
         Ok(flown)
     }
 
+    /// The watch list's recording: the study's whole watch list under sample indices and the
+    /// study's sample count ([`record::RecordedIds`]), so that each shard records its samples
+    /// as the one-process run does and `merge` can combine the shards' files into that run's.
+    /// None when no watched sample flies in this fleet.
     fn install_recording(&self, fleet: &mut Fleet, options: &RunOptions, flown: &[u64]) -> Result<Option<record::RecordingHandle>, MonteCarloError> {
         let Some(path) = &options.record else { return Ok(None) };
-        let watch: Vec<u32> = self.section.watch.iter().filter_map(|s| flown.binary_search(s).ok()).map(|k| k as u32).collect();
-        if watch.is_empty() {
+        if !self.section.watch.iter().any(|sample| flown.binary_search(sample).is_ok()) {
             return Ok(None);
         }
         let output = &self.scene.file.output;
@@ -331,13 +334,13 @@ impl Study {
         config.start_epoch_ns = self.scene.start_epoch_ns;
         config.fleet_rate_hz = 0.0;
         config.watch_rate_hz = self.section.watch_rate_hz;
-        config.watch_list = watch;
+        // Sample indices are below MAX_SAMPLES (10⁸), well within u32.
+        config.watch_list = self.section.watch.iter().map(|&sample| sample as u32).collect();
+        config.recorded_ids = Some(record::RecordedIds { of_aircraft: flown.iter().map(|&sample| sample as u32).collect(), count: self.section.samples });
         config.origin_latitude_deg = output.origin_latitude_deg;
         config.origin_longitude_deg = output.origin_longitude_deg;
         config.metadata.insert("scene".into(), self.scene.path.display().to_string());
         config.metadata.insert("monte_carlo_seed".into(), self.section.seed.to_string());
-        let samples: Vec<String> = config.watch_list.iter().map(|&k| format!("{}={}", k, flown[k as usize])).collect();
-        config.metadata.insert("aircraft_id=sample".into(), samples.join(","));
         record::install(fleet, &config).map(Some).map_err(|e| MonteCarloError::Record(e.to_string()))
     }
 

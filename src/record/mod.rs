@@ -32,6 +32,7 @@ pub mod geo;
 pub mod inspect;
 pub mod interrupt;
 pub mod layout;
+pub mod merge;
 pub mod recorder;
 pub mod recover;
 pub mod scene_recording;
@@ -115,6 +116,25 @@ pub struct RecordingConfig {
     /// Extra metadata (the run command puts `scene`, `seed`, `threads` here).
     pub metadata: BTreeMap<String, String>,
     pub attachments: Vec<Attachment>,
+    /// The ids the fleet's aircraft are recorded under, when not their fleet ids (a study's
+    /// sample indices: see [`RecordedIds`]).
+    pub recorded_ids: Option<RecordedIds>,
+}
+
+/// Names the fleet's aircraft in the recording by other ids: a study's sample indices, so
+/// that every shard of a study records a sample as the one-process run does and
+/// [`merge::merge_recordings`] can combine the shards' files into that run's file.
+///
+/// With it, the watch list holds recorded ids below `count`; a watched id that no aircraft of
+/// this fleet has (a sample of another shard, or one that was not flown) gets its channels but
+/// no messages; only the watched aircraft's events are recorded (under their recorded ids);
+/// the `aircraft` metadata is `count`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RecordedIds {
+    /// The recorded id of fleet aircraft k (entry k), increasing.
+    pub of_aircraft: Vec<u32>,
+    /// How many aircraft the recording describes (a study's samples).
+    pub count: u64,
 }
 
 impl RecordingConfig {
@@ -132,6 +152,7 @@ impl RecordingConfig {
             flush_interval_s: 1.0,
             metadata: BTreeMap::new(),
             attachments: Vec::new(),
+            recorded_ids: None,
         }
     }
 }
@@ -224,16 +245,18 @@ pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingH
     let clock = *fleet.world_mut().resource::<SimClock>();
     let plan = RecordingPlan::new(clock.dt_s, config.fleet_rate_hz, config.watch_rate_hz, config.flush_interval_s)?;
     check_config(&plan, &clock, config, fleet.len())?;
+    let recorded_count = config.recorded_ids.as_ref().map_or(fleet.len() as u64, |ids| ids.count);
     let origin = geo::GeoOrigin::new(config.origin_latitude_deg, config.origin_longitude_deg).ok_or_else(|| {
         RecordError::Config(format!(
             "origin ({}, {}) is not a latitude in (-90, 90) and longitude in [-180, 180] degrees",
             config.origin_latitude_deg, config.origin_longitude_deg
         ))
     })?;
-    let watch_entities = watch_entities(fleet, &config.watch_list)?;
+    let watched = watched_aircraft(fleet, config)?;
+    let event_ids = config.recorded_ids.as_ref().map(|_| watched.iter().map(|w| (w.fleet_id, w.id)).collect());
     let part = part_path(&config.path);
     let file = std::fs::File::create(&part).map_err(|e| RecordError::io(format!("cannot create {}", part.display()), e))?;
-    let metadata = recording_metadata(config, &clock, fleet.len());
+    let metadata = recording_metadata(config, &clock, recorded_count);
     let writer = writer::open(file, config, origin, metadata)?;
     let (sender, frames) = mpsc::sync_channel(FRAME_QUEUE);
     let (recycle, free) = mpsc::sync_channel(FRAME_QUEUE + 2);
@@ -241,12 +264,12 @@ pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingH
         .name("skyfleet-recorder".into())
         .spawn(move || writer::run(writer, frames, recycle))
         .map_err(|e| RecordError::io("cannot start the writer thread", e))?;
-    let recorder = Recorder::new(plan, sender.clone(), free, watch_entities, fleet.len());
+    let recorder = Recorder::new(plan, sender.clone(), free, watched, event_ids, fleet.len());
     fleet.add_plugin(RecorderPlugin(recorder)).map_err(|e| RecordError::Config(e.to_string()))?;
     let topics = layout::RecordedTopics {
         watched: if config.watch_rate_hz > 0.0 { config.watch_list.clone() } else { Vec::new() },
         fleet: config.fleet_rate_hz > 0.0,
-        fleet_size: fleet.len(),
+        fleet_size: recorded_count as usize,
         events: false,
     };
     Ok(RecordingHandle { sender, thread: Some(thread), part_path: part, path: config.path.clone(), plan, topics })
@@ -270,42 +293,61 @@ fn check_config(plan: &RecordingPlan, clock: &SimClock, config: &RecordingConfig
     if config.watch_list.len() > MAX_WATCH_LIST {
         return Err(RecordError::Config(format!("watch list of {} aircraft: at most {MAX_WATCH_LIST}", config.watch_list.len())));
     }
+    let count = match &config.recorded_ids {
+        Some(ids) if ids.of_aircraft.len() != fleet_size || !ids.of_aircraft.is_sorted_by(|a, b| a < b) || ids.of_aircraft.last().is_some_and(|&id| u64::from(id) >= ids.count) => {
+            return Err(RecordError::Config(format!("recorded ids: {} increasing ids below {} for a fleet of {fleet_size}", ids.of_aircraft.len(), ids.count)));
+        }
+        Some(ids) => ids.count,
+        None => fleet_size as u64,
+    };
     let mut seen = std::collections::BTreeSet::new();
     for &id in &config.watch_list {
-        if id as usize >= fleet_size || !seen.insert(id) {
+        if u64::from(id) >= count || !seen.insert(id) {
             return Err(RecordError::Config(format!(
-                "watch list: aircraft {id} is duplicated or not in the fleet of {fleet_size} (spawn before installing)"
+                "watch list: aircraft {id} is duplicated or not in the fleet of {count} (spawn before installing)"
             )));
         }
     }
     Ok(())
 }
 
-/// The entities of the watch list, in its order.
-fn watch_entities(fleet: &mut Fleet, watch_list: &[u32]) -> Result<Vec<Entity>, RecordError> {
+/// The watched aircraft of this fleet, in watch-list order: their slots, recorded ids and
+/// entities (with recorded ids, a watched id no aircraft here has is left out).
+fn watched_aircraft(fleet: &mut Fleet, config: &RecordingConfig) -> Result<Vec<recorder::Watched>, RecordError> {
     let world = fleet.world_mut();
     let mut by_id = std::collections::HashMap::new();
     for (entity, aircraft) in world.query::<(Entity, &Aircraft)>().iter(world) {
         by_id.insert(aircraft.id.0, entity);
     }
-    watch_list
-        .iter()
-        .map(|id| by_id.get(id).copied().ok_or_else(|| RecordError::Config(format!("watch list: no aircraft {id}"))))
-        .collect()
+    let mut watched = Vec::with_capacity(config.watch_list.len());
+    for (slot, &id) in config.watch_list.iter().enumerate() {
+        let fleet_id = match &config.recorded_ids {
+            None => Some(id),
+            Some(ids) => ids.of_aircraft.binary_search(&id).ok().map(|k| k as u32),
+        };
+        match fleet_id.and_then(|k| by_id.get(&k).map(|&entity| (k, entity))) {
+            Some((fleet_id, entity)) => watched.push(recorder::Watched { slot: slot as u32, id, fleet_id, entity }),
+            None if config.recorded_ids.is_some() => {}
+            None => return Err(RecordError::Config(format!("watch list: no aircraft {id}"))),
+        }
+    }
+    Ok(watched)
 }
 
-/// The metadata record: the caller's entries plus what the recorder knows.
-fn recording_metadata(config: &RecordingConfig, clock: &SimClock, fleet_size: usize) -> BTreeMap<String, String> {
+/// The metadata record: the caller's entries plus what the recorder knows (`aircraft`: the
+/// number of aircraft the recording describes).
+fn recording_metadata(config: &RecordingConfig, clock: &SimClock, aircraft: u64) -> BTreeMap<String, String> {
     let mut metadata = config.metadata.clone();
     let watch: Vec<String> = config.watch_list.iter().map(u32::to_string).collect();
     let facts = [
         ("skyfleet_version", env!("CARGO_PKG_VERSION").to_string()),
-        ("aircraft", fleet_size.to_string()),
+        ("aircraft", aircraft.to_string()),
         ("dt_s", clock.dt_s.to_string()),
         ("integrator", format!("{:?}", clock.integrator).to_lowercase()),
         ("start_epoch", epoch::format_utc(config.start_epoch_ns)),
         ("fleet_rate_hz", config.fleet_rate_hz.to_string()),
         ("watch_rate_hz", config.watch_rate_hz.to_string()),
+        ("flush_interval_s", config.flush_interval_s.to_string()),
         ("watch_list", watch.join(",")),
         ("origin_latitude_deg", config.origin_latitude_deg.to_string()),
         ("origin_longitude_deg", config.origin_longitude_deg.to_string()),
@@ -342,10 +384,7 @@ impl RecordingHandle {
         })?;
         let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
         let topics = layout::RecordedTopics { events: totals.events > 0, ..self.topics.clone() };
-        let layout = layout_path(&self.path);
-        write_json(&layout, &layout::foxglove_layout(&topics))?;
-        let blueprint = blueprint::blueprint_path_for(&self.path);
-        blueprint::write_blueprint(&blueprint, &blueprint::application_id_for(&self.path), &topics.watched)?;
+        let (layout, blueprint) = write_viewer_files(&self.path, &topics)?;
         Ok(RecordingSummary { path: self.path.clone(), bytes, totals, layout, blueprint })
     }
 
@@ -366,6 +405,16 @@ impl Drop for RecordingHandle {
             let _ = self.join();
         }
     }
+}
+
+/// Writes the Foxglove layout and the Rerun blueprint of the finished recording `path`
+/// holding `topics` beside it; returns their paths.
+fn write_viewer_files(path: &Path, topics: &layout::RecordedTopics) -> Result<(PathBuf, PathBuf), RecordError> {
+    let layout = layout_path(path);
+    write_json(&layout, &layout::foxglove_layout(topics))?;
+    let blueprint = blueprint::blueprint_path_for(path);
+    blueprint::write_blueprint(&blueprint, &blueprint::application_id_for(path), &topics.watched)?;
+    Ok((layout, blueprint))
 }
 
 /// Writes a JSON file whole ([`write_whole`]).

@@ -10,6 +10,7 @@
 //!   snapshot from the observed outputs on fleet ticks, the tick's new events, the flush flag;
 //!   sends the frame.
 
+use std::collections::HashMap;
 use std::sync::Mutex;
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
 
@@ -25,6 +26,17 @@ use crate::systems::pilots::EarlyControlReads;
 use crate::systems::schedule::advance_clock;
 use crate::systems::*;
 
+/// One watched aircraft of the fleet.
+#[derive(Clone, Copy, Debug)]
+pub struct Watched {
+    /// Its position in the watch list (selects its channels).
+    pub slot: u32,
+    /// The id it is recorded under (its fleet id unless [`super::RecordedIds`] say otherwise).
+    pub id: u32,
+    pub fleet_id: u32,
+    pub entity: Entity,
+}
+
 /// The simulation side of a recording.
 #[derive(Resource)]
 pub struct Recorder {
@@ -36,7 +48,10 @@ pub struct Recorder {
     free: Mutex<Receiver<Box<Frame>>>,
     /// The frame of the current tick, if one was started.
     frame: Option<Box<Frame>>,
-    watch: Vec<Entity>,
+    watch: Vec<Watched>,
+    /// With recorded ids ([`super::RecordedIds`]): fleet id → recorded id of the watched
+    /// aircraft, whose events alone are recorded. `None`: every event, by fleet id.
+    event_ids: Option<HashMap<u32, u32>>,
     /// Aircraft ids 0..fleet_size index the fleet snapshot's arrays.
     fleet_size: usize,
     /// Frames dropped because the writer had stopped.
@@ -48,10 +63,11 @@ impl Recorder {
         plan: RecordingPlan,
         sender: SyncSender<ToWriter>,
         free: Receiver<Box<Frame>>,
-        watch: Vec<Entity>,
+        watch: Vec<Watched>,
+        event_ids: Option<HashMap<u32, u32>>,
         fleet_size: usize,
     ) -> Self {
-        Recorder { plan, sender: Some(sender), free: Mutex::new(free), frame: None, watch, fleet_size, dropped_frames: 0 }
+        Recorder { plan, sender: Some(sender), free: Mutex::new(free), frame: None, watch, event_ids, fleet_size, dropped_frames: 0 }
     }
 
     /// True while the writer thread accepts frames.
@@ -99,11 +115,11 @@ pub fn sample_watch(
     let recorder = &mut *recorder;
     let watch = std::mem::take(&mut recorder.watch);
     let frame = recorder.frame(&clock);
-    for (slot, &entity) in watch.iter().enumerate() {
-        let Ok((aircraft, state, controls, status)) = query.get(entity) else { continue };
+    for watched in &watch {
+        let Ok((aircraft, state, controls, status)) = query.get(watched.entity) else { continue };
         let Some(model) = models.0.get(aircraft.model.0 as usize) else { continue };
-        let sample = watch_state(model, &clock, aircraft.id.0, &state.0, &controls.0, &status.health);
-        frame.watch.push(WatchSample { slot: slot as u32, state: sample });
+        let sample = watch_state(model, &clock, watched.id, &state.0, &controls.0, &status.health);
+        frame.watch.push(WatchSample { slot: watched.slot, state: sample });
     }
     recorder.watch = watch;
 }
@@ -126,13 +142,20 @@ pub fn record_output(
         return;
     }
     let fleet_size = recorder.fleet_size;
+    let event_ids = recorder.event_ids.take();
     let frame = recorder.frame(&clock);
     if fleet_tick {
         fill_fleet_state(&mut frame.fleet, fleet_size, &clock, query.iter());
         frame.has_fleet = true;
     }
-    frame.events.extend_from_slice(new_events);
+    match &event_ids {
+        None => frame.events.extend_from_slice(new_events),
+        Some(ids) => frame.events.extend(new_events.iter().filter_map(|event| {
+            ids.get(&event.aircraft.0).map(|&id| FleetEvent { aircraft: AircraftId(id), ..*event })
+        })),
+    }
     frame.flush = flush;
+    recorder.event_ids = event_ids;
     recorder.send();
 }
 

@@ -51,6 +51,8 @@ struct Channels {
     events: u16,
     log: u16,
     watch: Vec<WatchChannels>,
+    /// Every channel's id by topic.
+    by_topic: BTreeMap<String, u16>,
 }
 
 /// Counts the writer keeps for the summary.
@@ -121,7 +123,7 @@ pub(crate) fn open(
         buffer: Vec::with_capacity(1 << 16),
         totals: WriterTotals::default(),
     };
-    sink.write(channels.log, config.start_epoch_ns, &opening_log(config))?;
+    sink.write(channels.log, config.start_epoch_ns, config.start_epoch_ns, &opening_log(config))?;
     Ok(RecordWriter {
         sink,
         channels,
@@ -136,7 +138,7 @@ fn add_channels(mcap: &mut McapFile, watch_list: &[u32]) -> Result<Channels, Rec
     let fleet_poses = add_foxglove_channel::<PosesInFrame>(mcap, topics::FLEET_POSES)?;
     let events = add_skyfleet_channel::<Event>(mcap, topics::EVENTS)?;
     let log = add_foxglove_channel::<Log>(mcap, topics::LOG)?;
-    let mut watch = Vec::with_capacity(watch_list.len());
+    let mut watch: Vec<WatchChannels> = Vec::with_capacity(watch_list.len());
     for (slot, &id) in watch_list.iter().enumerate() {
         let fix_message = LocationFix {
             frame_id: topics::aircraft_frame(id),
@@ -156,7 +158,15 @@ fn add_channels(mcap: &mut McapFile, watch_list: &[u32]) -> Result<Channels, Rec
             transform_message,
         });
     }
-    Ok(Channels { fleet_state, fleet_poses, events, log, watch })
+    let mut by_topic: BTreeMap<String, u16> = [(topics::FLEET_STATE, fleet_state), (topics::FLEET_POSES, fleet_poses), (topics::EVENTS, events), (topics::LOG, log)]
+        .map(|(topic, id)| (topic.to_string(), id))
+        .into();
+    for (channels, &id) in watch.iter().zip(watch_list) {
+        for (leaf, channel) in [(topics::FIX, channels.fix), (topics::TRANSFORM, channels.transform), (topics::STATE, channels.state)] {
+            by_topic.insert(topics::watch(id, leaf), channel);
+        }
+    }
+    Ok(Channels { fleet_state, fleet_poses, events, log, watch, by_topic })
 }
 
 fn add_skyfleet_channel<M: SkyfleetMessage>(mcap: &mut McapFile, topic: &str) -> Result<u16, RecordError> {
@@ -228,6 +238,9 @@ pub(crate) fn run(
 }
 
 impl RecordWriter {
+    /// Writes a frame's messages, each with the publish time of its tick t_k (an event's log
+    /// time is when it happened, within the step from t_k): [`super::merge`] tells the
+    /// frames of a recording apart by it.
     fn write_frame(&mut self, frame: &Frame) -> Result<(), RecordError> {
         let log_time_ns = self.log_time_ns(frame.time_s);
         if frame.has_fleet {
@@ -237,12 +250,29 @@ impl RecordWriter {
             self.write_watch(sample, log_time_ns)?;
         }
         for event in &frame.events {
-            self.write_event(event)?;
+            self.write_event(event, log_time_ns)?;
         }
         if frame.flush {
             self.sink.mcap.flush()?;
             self.sink.totals.flushes += 1;
         }
+        Ok(())
+    }
+
+    /// The channel of `topic`, if the recording has it.
+    pub(crate) fn channel(&self, topic: &str) -> Option<u16> {
+        self.channels.by_topic.get(topic).copied()
+    }
+
+    /// Writes an encoded message as it is (merging recordings).
+    pub(crate) fn write_encoded(&mut self, channel: u16, log_time_ns: u64, publish_time_ns: u64, data: &[u8]) -> Result<(), RecordError> {
+        self.sink.write_bytes(channel, log_time_ns, publish_time_ns, data)
+    }
+
+    /// Closes the open chunk and flushes, as at a flush tick.
+    pub(crate) fn flush(&mut self) -> Result<(), RecordError> {
+        self.sink.mcap.flush()?;
+        self.sink.totals.flushes += 1;
         Ok(())
     }
 
@@ -252,9 +282,9 @@ impl RecordWriter {
     }
 
     fn write_fleet(&mut self, fleet: &FleetState, log_time_ns: u64) -> Result<(), RecordError> {
-        self.sink.write(self.channels.fleet_state, log_time_ns, fleet)?;
+        self.sink.write(self.channels.fleet_state, log_time_ns, log_time_ns, fleet)?;
         fill_poses(&mut self.poses, fleet, timestamp(log_time_ns));
-        self.sink.write(self.channels.fleet_poses, log_time_ns, &self.poses)?;
+        self.sink.write(self.channels.fleet_poses, log_time_ns, log_time_ns, &self.poses)?;
         self.sink.totals.fleet_samples += 1;
         self.sink.totals.aircraft_samples += fleet.len() as u64;
         Ok(())
@@ -267,15 +297,15 @@ impl RecordWriter {
         let stamp = timestamp(log_time_ns);
         update_location_fix(&mut channels.fix_message, &sample.state, &self.origin, stamp);
         update_frame_transform(&mut channels.transform_message, &sample.state, stamp);
-        self.sink.write(channels.fix, log_time_ns, &channels.fix_message)?;
-        self.sink.write(channels.transform, log_time_ns, &channels.transform_message)?;
-        self.sink.write(channels.state, log_time_ns, &sample.state)?;
+        self.sink.write(channels.fix, log_time_ns, log_time_ns, &channels.fix_message)?;
+        self.sink.write(channels.transform, log_time_ns, log_time_ns, &channels.transform_message)?;
+        self.sink.write(channels.state, log_time_ns, log_time_ns, &sample.state)?;
         self.sink.totals.watch_samples += 1;
         self.sink.totals.aircraft_samples += 1;
         Ok(())
     }
 
-    fn write_event(&mut self, event: &FleetEvent) -> Result<(), RecordError> {
+    fn write_event(&mut self, event: &FleetEvent, publish_time_ns: u64) -> Result<(), RecordError> {
         let log_time_ns = self.log_time_ns(event.time_s);
         let message = event_message(event);
         let log = Log {
@@ -286,27 +316,35 @@ impl RecordWriter {
             file: String::new(),
             line: 0,
         };
-        self.sink.write(self.channels.events, log_time_ns, &message)?;
-        self.sink.write(self.channels.log, log_time_ns, &log)?;
+        self.sink.write(self.channels.events, log_time_ns, publish_time_ns, &message)?;
+        self.sink.write(self.channels.log, log_time_ns, publish_time_ns, &log)?;
         self.sink.totals.events += 1;
         Ok(())
     }
 
     /// Summary section and footer, then the OS buffers to disk.
-    fn finish(self) -> Result<WriterTotals, RecordError> {
+    pub(crate) fn finish(self) -> Result<WriterTotals, RecordError> {
         self.sink.finish()
     }
 }
 
 impl Sink {
     /// Encodes `message` into the reused buffer and writes it on `channel`.
-    fn write<M: prost::Message>(&mut self, channel: u16, log_time_ns: u64, message: &M) -> Result<(), RecordError> {
-        self.buffer.clear();
-        message.encode(&mut self.buffer).map_err(|e| RecordError::Config(format!("protobuf encoding: {e}")))?;
-        let sequence = &mut self.sequences[channel as usize];
-        let header = MessageHeader { channel_id: channel, sequence: *sequence, log_time: log_time_ns, publish_time: log_time_ns };
+    fn write<M: prost::Message>(&mut self, channel: u16, log_time_ns: u64, publish_time_ns: u64, message: &M) -> Result<(), RecordError> {
+        let mut buffer = std::mem::take(&mut self.buffer);
+        buffer.clear();
+        message.encode(&mut buffer).map_err(|e| RecordError::Config(format!("protobuf encoding: {e}")))?;
+        let written = self.write_bytes(channel, log_time_ns, publish_time_ns, &buffer);
+        self.buffer = buffer;
+        written
+    }
+
+    /// Writes encoded bytes on `channel` with its next sequence number.
+    fn write_bytes(&mut self, channel: u16, log_time_ns: u64, publish_time_ns: u64, data: &[u8]) -> Result<(), RecordError> {
+        let sequence = self.sequences.get_mut(channel as usize).ok_or_else(|| RecordError::Config(format!("no channel {channel}")))?;
+        let header = MessageHeader { channel_id: channel, sequence: *sequence, log_time: log_time_ns, publish_time: publish_time_ns };
         *sequence = sequence.wrapping_add(1);
-        self.mcap.write_to_known_channel(&header, &self.buffer)?;
+        self.mcap.write_to_known_channel(&header, data)?;
         self.totals.messages += 1;
         self.totals.first_log_time_ns.get_or_insert(log_time_ns);
         self.totals.last_log_time_ns = Some(self.totals.last_log_time_ns.map_or(log_time_ns, |t| t.max(log_time_ns)));
