@@ -21,10 +21,15 @@ class Fleet:
 
     @staticmethod
     def from_scene(
-        path: Union[str, os.PathLike[str]], threads: int = 1, record: Optional[Union[str, os.PathLike[str]]] = None
+        path: Union[str, os.PathLike[str]],
+        threads: int = 1,
+        record: Optional[Union[str, os.PathLike[str]]] = None,
+        force: bool = False,
     ) -> "Fleet":
         """The fleet of a scene file (groups, trims, dispersions, plans, autopilots) on `threads` worker threads;
-        with `record`, recorded to that MCAP file as `skyfleet run --out` does."""
+        with `record`, recorded to that MCAP file as `skyfleet run --out` does. `record` is checked as `--out`
+        is (SkyfleetError when it is an input of the run or a folder, or when an unrecovered `record.part`
+        of an interrupted run is there and `force` is False, as `--force`)."""
     def step(self, n: int = 1) -> None:
         """Flies n steps of dt_s (GIL released; Ctrl-C stops between steps)."""
     def finish_recording(self) -> Optional[Dict[str, Any]]:

@@ -29,6 +29,7 @@ use skyfleet::model::Controls;
 use skyfleet::montecarlo::study::status_name;
 use skyfleet::montecarlo::{RunOptions, Shard, analysis_plots, plots};
 use skyfleet::record::{RecordingHandle, scene_recording};
+use skyfleet::outputs;
 use skyfleet::scene;
 use skyfleet::systems::{Aircraft, ControlInputs, Fleet};
 
@@ -167,15 +168,21 @@ struct PyFleet {
 impl PyFleet {
     /// The fleet of a scene file (its groups, trims, dispersions and autopilots), on
     /// `threads` worker threads (in place of `[simulation] threads`); with `record`, recorded
-    /// to that MCAP file as `skyfleet run --out` does, until `finish_recording()`.
+    /// to that MCAP file as `skyfleet run --out` does, until `finish_recording()`. `record`
+    /// passes the checks of `skyfleet run --out` (`skyfleet::outputs`): never an input of the
+    /// run or a folder, never over an unrecovered `.part` unless `force` (as `--force`).
     #[staticmethod]
-    #[pyo3(signature = (path, threads=1, record=None))]
-    fn from_scene(py: Python<'_>, path: PathBuf, threads: usize, record: Option<PathBuf>) -> PyResult<Self> {
+    #[pyo3(signature = (path, threads=1, record=None, force=false))]
+    fn from_scene(py: Python<'_>, path: PathBuf, threads: usize, record: Option<PathBuf>, force: bool) -> PyResult<Self> {
         py.detach(|| {
             guarded(|| {
                 let mut scene = scene::load(&path).map_err(|e| e.to_string())?;
                 scene.file.simulation.threads = check_threads("threads", threads)?;
                 let groups = scene.groups().map_err(|e| e.to_string())?;
+                if let Some(file) = &record {
+                    let output = outputs::Output { flag: "record", path: file, recording: true };
+                    outputs::check(&outputs::scene_inputs(&scene), &[output], outputs::Force { given: force, option: Some("force=True") })?;
+                }
                 let recording = record.map(|file| scene_recording::scene_recording(&scene, file)).transpose()?;
                 let mut fleet = scene_recording::scene_fleet(&scene, &groups, recording.as_ref())?;
                 let recorder = match &recording {
