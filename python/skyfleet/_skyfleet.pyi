@@ -69,3 +69,6 @@ def montecarlo(
     scene: str, samples: Optional[int], seed: Optional[int], threads: int, out: Optional[str], plots: bool, record: bool, sampling: Optional[str]
 ) -> Dict[str, Any]:
     """The study's columns, sample, status, values and summary."""
+
+def _testing_panic(message: str, detached: bool = False) -> None:
+    """Test-only: panics inside the binding (GIL released when `detached`); raises SkyfleetError("internal error: MESSAGE")."""

@@ -399,6 +399,17 @@ fn montecarlo<'py>(
     Ok(result)
 }
 
+/// Test-only (python/tests/test_panic.py): panics with `message` inside a binding call, with
+/// the GIL released when `detached`, as a bug in the engine would; the caller gets the
+/// `SkyfleetError` "internal error: MESSAGE" every binding turns a panic into. Compiled in
+/// always, so the tests check the module users install; not part of the API.
+#[pyfunction]
+#[pyo3(signature = (message, detached=false))]
+fn _testing_panic(py: Python<'_>, message: String, detached: bool) -> PyResult<()> {
+    let panic = || guarded(|| -> Result<(), String> { panic!("{message}") });
+    if detached { py.detach(panic) } else { panic() }
+}
+
 #[pymodule]
 fn _skyfleet(module: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = module.py();
@@ -409,6 +420,7 @@ fn _skyfleet(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(solve_condition, module)?)?;
     module.add_function(wrap_pyfunction!(atmosphere, module)?)?;
     module.add_function(wrap_pyfunction!(montecarlo, module)?)?;
+    module.add_function(wrap_pyfunction!(_testing_panic, module)?)?;
     module.add_class::<PyFleet>()?;
     Ok(())
 }
