@@ -150,9 +150,9 @@ fn files(folder: &Path) -> Vec<PathBuf> {
     found
 }
 
-/// The study folder holds every file the one-process run wrote, byte for byte; the watch
-/// recording, copied from the shard that flew the watch list, holds the same messages and
-/// metadata but for `aircraft` (the number of aircraft its process flew: the shard's).
+/// The study folder holds every file the one-process run wrote, byte for byte, the watch
+/// recording too (merged from the shards' recordings; its messages are compared first, for a
+/// readable failure).
 fn assert_same_study(single: &Path, merged: &Path) {
     let written = files(single);
     assert!(written.len() > 20, "{written:?}");
@@ -160,15 +160,9 @@ fn assert_same_study(single: &Path, merged: &Path) {
         let (one, other) = (std::fs::read(single.join(file)).unwrap(), std::fs::read(merged.join(file)).unwrap_or_default());
         if file == Path::new("watch.mcap") {
             assert_same_messages(&one, &other);
-        } else {
-            assert!(one == other, "{} of the Slurm study differs from the single run's", file.display());
         }
+        assert!(one == other, "{} of the Slurm study differs from the single run's", file.display());
     }
-    let inspect = |folder: &Path| {
-        let stdout = succeed(Command::new(SKYFLEET).arg("inspect").arg(folder.join("watch.mcap")));
-        stdout.lines().skip(1).filter(|l| !l.trim_start().starts_with("aircraft = ")).collect::<Vec<_>>().join("\n")
-    };
-    assert_eq!(inspect(single), inspect(merged));
 }
 
 fn assert_same_messages(one: &[u8], other: &[u8]) {
