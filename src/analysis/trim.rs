@@ -1,20 +1,21 @@
 //! A flight condition (aircraft file, altitude, speed, manoeuvre), its trim, and the trim's
 //! scalar results by SI name: what `skyfleet trim` prints and `skyfleet.trim` returns.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value, json};
 
 use super::AnalysisError;
 use crate::model::airspeed::SpeedSpec;
 use crate::model::state::{CONTROL_NAMES, STATE_NAMES};
+use crate::model::scene::load_aircraft_definition;
 use crate::model::{AircraftDefinition, FlightModel, environment};
 use crate::trim::{self, Manoeuvre, TrimError, TrimPoint, TrimRequest};
 
 /// The flight condition shared by trim and linearisation; angles in degrees as given.
 #[derive(Clone, Debug)]
 pub struct Condition {
-    /// Aircraft definition (TOML).
+    /// Aircraft definition: a TOML file or a built-in name (`transport`, `bizjet`).
     pub aircraft: PathBuf,
     /// Altitude, m (geometric unless `geopotential`).
     pub altitude_m: f64,
@@ -59,7 +60,8 @@ impl Condition {
 
     /// Loads the aircraft and trims it.
     pub fn solve(&self) -> Result<Trimmed, AnalysisError> {
-        let definition = AircraftDefinition::from_file(&self.aircraft).map_err(|e| AnalysisError::Input(e.to_string()))?;
+        let definition = load_aircraft_definition(&self.aircraft.to_string_lossy(), Path::new(""))
+            .map_err(|e| AnalysisError::Input(e.to_string()))?;
         let model = FlightModel::new(&definition).map_err(|e| AnalysisError::Input(e.to_string()))?;
         let point = trim::trim(&model, &self.request()).map_err(trim_error)?;
         Ok(Trimmed { definition, model, point })

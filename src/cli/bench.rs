@@ -6,7 +6,7 @@ use super::CliError;
 use super::bench_timing::{Flown, Timing, TimingOptions, report, resident_bytes, time_steps};
 use crate::integrator::Integrator;
 use crate::model::airspeed::SpeedSpec;
-use crate::model::{AircraftDefinition, Controls, FlightModel, State};
+use crate::model::{Controls, FlightModel, State};
 use crate::plain_loop::{PlainFleet, dispersed_cruise};
 use crate::systems::{Fleet, FleetConfig};
 use crate::trim::closed_form_level_trim;
@@ -27,8 +27,8 @@ pub struct BenchArgs {
     /// Fixed step, s.
     #[arg(long, default_value_t = 0.01)]
     dt: f64,
-    /// Aircraft definition to fly (the §6 transport by default).
-    #[arg(long, default_value = "scenes/aircraft/transport.toml")]
+    /// Aircraft to fly: a TOML file or a built-in name (transport, bizjet).
+    #[arg(long, default_value = "transport")]
     aircraft_file: PathBuf,
     /// Skip the plain-loop baseline.
     #[arg(long)]
@@ -59,7 +59,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if let Some(scene) = &args.scene {
         return super::bench_scene::run(&args.timing(), scene);
     }
-    let definition = AircraftDefinition::from_file(&args.aircraft_file).map_err(|e| CliError::input(e.to_string()))?;
+    let definition = super::load_aircraft(&args.aircraft_file)?;
     let model = FlightModel::new(&definition).map_err(|e| CliError::input(e.to_string()))?;
     let trim = closed_form_level_trim(&model, 5000.0, SpeedSpec::Mach(0.6))
         .map_err(|e| CliError::input(format!("cannot trim {} at 5000 m, M 0.6: {e}", definition.name)))?;

@@ -5,6 +5,7 @@ mod bench;
 mod bench_record;
 mod bench_scene;
 mod bench_timing;
+mod init;
 mod inspect;
 mod linearize;
 mod merge;
@@ -45,6 +46,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Write example scenes, a Monte Carlo study and their aircraft files into a new folder.
+    Init(init::InitArgs),
     /// Fly a scene: validate, spawn, run, record, summarise.
     Run(run::RunArgs),
     /// Validate scenes (including their trims) without flying.
@@ -76,6 +79,7 @@ enum Command {
 pub fn main() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Init(args) => init::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Check(args) => run::check(&args),
         Command::Atmosphere(args) => atmosphere::run(&args),
@@ -96,6 +100,12 @@ pub fn main() -> i32 {
             error.exit_code
         }
     }
+}
+
+/// An aircraft named on the command line: a TOML file, or a built-in (`transport`, `bizjet`).
+pub(crate) fn load_aircraft(spec: &std::path::Path) -> Result<crate::model::AircraftDefinition, CliError> {
+    crate::model::scene::load_aircraft_definition(&spec.to_string_lossy(), std::path::Path::new(""))
+        .map_err(|error| CliError::input(error.to_string()))
 }
 
 /// Parses a comma-separated list of numbers, naming the option in the error.

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use super::CliError;
 use crate::model::airspeed::SpeedSpec;
-use crate::model::{AircraftDefinition, Controls, FlightModel, State};
+use crate::model::{Controls, FlightModel, State};
 use crate::plain_loop::dispersed_cruise;
 use crate::record::interrupt::InterruptFlag;
 use crate::record::{self, Attachment, RecordingConfig, RecordingPlan, epoch};
@@ -49,7 +49,7 @@ pub struct RecordDemoArgs {
     origin_lat: f64,
     #[arg(long, default_value_t = 7.0, allow_hyphen_values = true)]
     origin_lon: f64,
-    #[arg(long, default_value = "scenes/aircraft/transport.toml")]
+    #[arg(long, default_value = "transport")]
     aircraft_file: PathBuf,
     /// Wall-clock pause after each simulated second, ms (lets tests signal a run mid-flight).
     #[arg(long, default_value_t = 0)]
@@ -94,7 +94,7 @@ pub fn run(args: &RecordDemoArgs) -> Result<(), CliError> {
 
 /// The aircraft model and the dispersed cruise fleet at the §6 trim (5000 m, M 0.6).
 fn demo_fleet(args: &RecordDemoArgs) -> Result<(FlightModel, Vec<(State, Controls)>), CliError> {
-    let definition = AircraftDefinition::from_file(&args.aircraft_file).map_err(|e| CliError::input(e.to_string()))?;
+    let definition = super::load_aircraft(&args.aircraft_file)?;
     let model = FlightModel::new(&definition).map_err(|e| CliError::input(e.to_string()))?;
     let trim = closed_form_level_trim(&model, 5000.0, SpeedSpec::Mach(0.6)).map_err(|e| CliError::input(e.to_string()))?;
     let mut fleet = dispersed_cruise(&trim.state, &trim.controls, args.aircraft);

@@ -55,13 +55,17 @@ fn default_epoch() -> String {
     "2026-01-01T00:00:00Z".to_string()
 }
 
-/// An aircraft type: a file (relative to the scene's folder) or an inline definition, with
-/// overrides of any field by its dotted path (`"drag.zero_lift" = 0.021`).
+/// An aircraft type: a file (relative to the scene's folder), a built-in aircraft by name
+/// (`builtin = "transport"`) or an inline definition, with overrides of any field by its
+/// dotted path (`"drag.zero_lift" = 0.021`).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct AircraftSource {
     #[serde(default)]
     pub file: Option<String>,
+    /// A built-in aircraft's name (`transport`, `bizjet`).
+    #[serde(default)]
+    pub builtin: Option<String>,
     #[serde(default)]
     pub inline: Option<toml::Table>,
     #[serde(default)]

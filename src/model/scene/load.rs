@@ -5,7 +5,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::error::{KeyPath, SceneError, line_column, locate, nearest};
-use super::format::SceneFile;
+use super::builtin::{self, AircraftText, builtin_text};
+use super::format::{AircraftSource, SceneFile};
 use super::validate;
 use crate::AircraftDefinition;
 
@@ -93,45 +94,83 @@ fn format_message(path: &KeyPath, message: &str) -> String {
     if path.0.is_empty() { message.to_string() } else { format!("{path}: {message}") }
 }
 
-/// Every `[aircraft.NAME]`: read (or take inline), apply overrides, deserialize, validate.
+/// Every `[aircraft.NAME]` (read from a file, a built-in or inline; overrides applied;
+/// deserialized; validated), and every built-in a `[[fleet]]` group names without one.
 fn load_aircraft(file: &SceneFile, folder: &Path, context: &Context) -> Result<BTreeMap<String, AircraftDefinition>, SceneError> {
     let mut types = BTreeMap::new();
     for (name, source) in &file.aircraft {
         let at = KeyPath::root().key("aircraft").key(name);
-        let (mut table, file) = match (&source.file, &source.inline) {
-            (Some(relative), None) => {
-                let path = folder.join(relative);
-                let text = std::fs::read_to_string(&path).map_err(|error| {
-                    context.error(&at.key("file"), format!("{at}.file: cannot read aircraft file {}: {error}", path.display()))
-                })?;
-                (aircraft_file_table(&text, &path)?, Some((path, text)))
-            }
-            (None, Some(inline)) => (inline.clone(), None),
-            _ => return Err(context.error(&at, format!("{at}: give exactly one of `file` or `inline`"))),
-        };
+        let (mut table, origin) = source_table(source, &at, folder, context)?;
         for (dotted, value) in &source.overrides {
             set_dotted(&mut table, dotted, value.clone())
                 .map_err(|reason| context.error(&at.key("overrides").key(dotted), format!("{at}.overrides.\"{dotted}\": {reason}")))?;
         }
-        let definition = definition_from_table(table).map_err(|error| match (&file, &error.field) {
+        let definition = definition_from_table(table).map_err(|error| match (&origin, &error.field) {
             // A value the scene does not override is the aircraft file's: point there.
-            (Some((path, text)), Some(field)) if !source.overrides.contains_key(field) => {
-                let origin = path.display().to_string();
-                Context { text, origin: &origin }.error(&KeyPath::parse(field), error.message)
-            }
+            (Some(read), Some(field)) if !source.overrides.contains_key(field) => read.error(field, error.message),
             _ => context.error(&at, format!("{at}: {}", error.message)),
         })?;
         types.insert(name.clone(), definition);
     }
+    for group in &file.fleet {
+        let Some(name) = &group.aircraft else { continue };
+        if let (false, Some(text)) = (types.contains_key(name), builtin_text(name)) {
+            let read = AircraftText { origin: builtin::builtin_origin(name), text: text.to_string() };
+            types.insert(name.clone(), definition_from_text(&read)?);
+        }
+    }
     Ok(types)
+}
+
+/// The TOML table of one `[aircraft.NAME]` source, and the text it came from (none inline).
+fn source_table(source: &AircraftSource, at: &KeyPath, folder: &Path, context: &Context) -> Result<(toml::Table, Option<AircraftText>), SceneError> {
+    let read = match (&source.file, &source.builtin, &source.inline) {
+        (Some(relative), None, None) => {
+            let path = folder.join(relative);
+            let text = std::fs::read_to_string(&path).map_err(|error| {
+                context.error(&at.key("file"), format!("{at}.file: cannot read aircraft file {}: {error}", path.display()))
+            })?;
+            AircraftText { origin: path.display().to_string(), text }
+        }
+        (None, Some(name), None) => {
+            let text = builtin_text(name).ok_or_else(|| {
+                context.error(&at.key("builtin"), format!("{at}.builtin: no built-in aircraft `{name}` (built-in: {})", builtin::builtin_names()))
+            })?;
+            AircraftText { origin: builtin::builtin_origin(name), text: text.to_string() }
+        }
+        (None, None, Some(inline)) => return Ok((inline.clone(), None)),
+        _ => return Err(context.error(at, format!("{at}: give exactly one of `file`, `builtin` or `inline`"))),
+    };
+    Ok((aircraft_file_table(&read)?, Some(read)))
+}
+
+/// An aircraft given on a command line: a file (relative to `folder`) or a built-in by name,
+/// validated, with errors located in its text (`builtin:transport:14:11: ...`).
+pub fn load_aircraft_definition(spec: &str, folder: &Path) -> Result<AircraftDefinition, SceneError> {
+    definition_from_text(&builtin::read_aircraft(spec, folder)?)
+}
+
+/// A whole aircraft text, checked, deserialized and validated, errors located in it.
+fn definition_from_text(read: &AircraftText) -> Result<AircraftDefinition, SceneError> {
+    let table = aircraft_file_table(read)?;
+    definition_from_table(table).map_err(|error| match &error.field {
+        Some(field) => read.error(field, error.message),
+        None => SceneError { file: read.origin.clone(), position: None, message: error.message },
+    })
+}
+
+impl AircraftText {
+    /// An error at a dotted field of this text, positioned where it is written.
+    fn error(&self, field: &str, message: String) -> SceneError {
+        Context { text: &self.text, origin: &self.origin }.error(&KeyPath::parse(field), message)
+    }
 }
 
 /// An aircraft file's table, after checking it against the aircraft format on its own, so
 /// syntax errors, unknown keys and wrong types are located in that file.
-fn aircraft_file_table(text: &str, path: &Path) -> Result<toml::Table, SceneError> {
-    let origin = path.display().to_string();
-    parse::<AircraftDefinition>(text, &origin)?;
-    parse::<toml::Table>(text, &origin)
+fn aircraft_file_table(read: &AircraftText) -> Result<toml::Table, SceneError> {
+    parse::<AircraftDefinition>(&read.text, &read.origin)?;
+    parse::<toml::Table>(&read.text, &read.origin)
 }
 
 /// Why an aircraft definition is invalid, with the field at fault when known.

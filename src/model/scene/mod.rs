@@ -2,6 +2,7 @@
 //! one-line errors that name the file, line, key and allowed range; building the fleet.
 
 pub mod build;
+pub mod builtin;
 pub mod error;
 pub mod format;
 pub mod load;
@@ -9,5 +10,5 @@ pub mod validate;
 
 pub use build::GroupSetup;
 pub use error::{KeyPath, SceneError};
-pub use load::{Scene, load};
+pub use load::{Scene, load, load_aircraft_definition};
 pub use validate::MAX_DURATION_S;
