@@ -1,5 +1,7 @@
 //! `skyfleet linearize`: the linear model of eqs 1.82–1.83 about a trim, with the matrices
-//! named by state, input, interface and output, the eigenvalues and the mode table.
+//! named by state, input, interface and output, the eigenvalues and the mode table. The
+//! table form prints the modes first, then the trim, and the matrices only with
+//! `--matrices`; the CSV form prints every matrix, then the modes.
 //!
 //! Exit codes as `skyfleet trim` (2 bad input, 3 no equilibrium).
 
@@ -27,6 +29,9 @@ pub struct LinearizeArgs {
     json: bool,
     #[arg(long, value_enum, default_value_t = MatrixFormat::Table)]
     format: MatrixFormat,
+    /// Also print the matrices after the modes and the trim (the table form; CSV always has them).
+    #[arg(long)]
+    matrices: bool,
 }
 
 fn matrix_table(matrix: &Named) -> String {
@@ -119,16 +124,20 @@ pub fn run(args: &LinearizeArgs) -> Result<(), CliError> {
         println!("{}", serde_json::to_string_pretty(&linearized.to_json(&trimmed)).unwrap_or_default());
         return Ok(());
     }
-    let render = |m: &Named| if args.format == MatrixFormat::Csv { matrix_csv(m) } else { matrix_table(m) };
-    if args.format == MatrixFormat::Table {
-        println!("{}", trim_text(&trimmed.definition.name, &trimmed.point));
-    }
-    for matrix in &linearized.named_matrices() {
-        println!("{}", render(matrix));
-    }
     match args.format {
-        MatrixFormat::Table => print!("{}", mode_table(&linearized.systems)),
-        MatrixFormat::Csv => print!("{}", mode_csv(&linearized.systems)),
+        MatrixFormat::Table => {
+            println!("{}", mode_table(&linearized.systems));
+            print!("{}", trim_text(&trimmed.definition.name, &trimmed.point));
+            for matrix in linearized.named_matrices().iter().filter(|_| args.matrices) {
+                println!("\n{}", matrix_table(matrix).trim_end());
+            }
+        }
+        MatrixFormat::Csv => {
+            for matrix in &linearized.named_matrices() {
+                println!("{}", matrix_csv(matrix));
+            }
+            print!("{}", mode_csv(&linearized.systems));
+        }
     }
     Ok(())
 }

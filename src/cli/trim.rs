@@ -4,7 +4,8 @@
 //! Exit codes: 0 trimmed; 2 bad input (arguments, aircraft file, malformed request);
 //! 3 no equilibrium ([`EXIT_NO_EQUILIBRIUM`]: too slow, tail travel, thrust, idle,
 //! beyond validity, or no convergence). Angles are given in degrees on the command line
-//! only and converted to radians at once; everything printed is SI and radians.
+//! only and converted to radians at once; the JSON is SI and radians, the text form adds
+//! each angle and angular rate in degrees beside its radians.
 
 use std::path::PathBuf;
 
@@ -38,7 +39,7 @@ pub struct SpeedArgs {
 /// The flight condition shared by `trim` and `linearize`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ConditionArgs {
-    /// Aircraft definition (TOML), e.g. scenes/aircraft/transport.toml.
+    /// Aircraft: a built-in name (transport, bizjet) or a TOML file, e.g. my/aircraft.toml.
     #[arg(long)]
     aircraft: PathBuf,
     /// Altitude, m (geometric unless --geopotential).
@@ -113,13 +114,38 @@ fn analysis_error(error: AnalysisError) -> CliError {
     }
 }
 
-/// The trim as aligned `name value` lines.
+/// The trim as aligned `name value` lines in plain notation (nine significant figures);
+/// angles and angular rates also in degrees (`(2.570418 deg)`), the residual as `1.2e-13`.
 pub fn trim_text(aircraft: &str, point: &TrimPoint) -> String {
     let mut out = format!("trim of {aircraft} ({} Newton iterations)\n", point.iterations);
     for (name, value) in trim_fields(point) {
-        out.push_str(&format!("  {name:<26} {value:>16.9e}\n"));
+        let shown = if name == "residual_norm" { format!("{value:.1e}") } else { plain(value, 9) };
+        out.push_str(&format!("  {name:<26} {shown:>18}{}\n", in_degrees(name, value)));
     }
     out
+}
+
+/// `value` in fixed notation with `figures` significant figures, trailing zeros dropped.
+pub fn plain(value: f64, figures: i32) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return format!("{value}");
+    }
+    let decimals = (figures - 1 - value.abs().log10().floor() as i32).clamp(0, 15) as usize;
+    let text = format!("{value:.decimals$}");
+    let text = if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_string() } else { text };
+    if text == "-0" { "0".to_string() } else { text }
+}
+
+/// `  (2.570418 deg)` for a `_rad` value, `  (1.5 deg/s)` for a `_radps` one, else nothing.
+fn in_degrees(name: &str, value: f64) -> String {
+    let unit = if name.ends_with("_radps") {
+        "deg/s"
+    } else if name.ends_with("_rad") {
+        "deg"
+    } else {
+        return String::new();
+    };
+    format!("  ({} {unit})", plain(value.to_degrees(), 7))
 }
 
 pub fn run(args: &TrimArgs) -> Result<(), CliError> {

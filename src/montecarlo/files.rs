@@ -246,11 +246,26 @@ fn io_error(path: &Path, error: std::io::Error) -> MonteCarloError {
     MonteCarloError::File { path: path.display().to_string(), message: error.to_string() }
 }
 
-/// The statistics as an aligned text table.
+/// Widest name column of the summary table; longer names get a line of their own.
+const NAME_WIDTH: usize = 24;
+
+/// Relative spread below which an outcome is shown as constant: max − min ≤ 1e-9 ·
+/// max(|min|, |max|) (rounding noise of a value that cannot vary, not a dispersion).
+pub const CONSTANT_RELATIVE_TOLERANCE: f64 = 1e-9;
+
+/// The single value of a column whose samples all agree within
+/// [`CONSTANT_RELATIVE_TOLERANCE`], if there are at least two samples.
+pub fn constant_value(statistics: &Statistics) -> Option<f64> {
+    let (min, max) = (statistics.min?, statistics.max?);
+    (statistics.count >= 2 && max - min <= CONSTANT_RELATIVE_TOLERANCE * min.abs().max(max.abs())).then_some(statistics.mean.unwrap_or(min))
+}
+
+/// The statistics as an aligned text table at most 120 columns wide: count, mean, std, min,
+/// p5, p50, p95, max (p1 and p99 are in summary.json), constant columns as `constant V`.
 pub fn summary_table(summary: &Summary) -> String {
     let mut out = String::new();
-    let columns = ["count", "mean", "std", "min", "p1", "p5", "p50", "p95", "p99", "max"];
-    let width = summary.outcomes.iter().chain(&summary.inputs).map(|n| n.name.len()).max().unwrap_or(8).max(8);
+    let columns = ["count", "mean", "std", "min", "p5", "p50", "p95", "max"];
+    let width = summary.outcomes.iter().chain(&summary.inputs).map(|n| n.name.len()).max().unwrap_or(8).clamp(8, NAME_WIDTH);
     let _ = write!(out, "{:<width$}", "");
     for c in columns {
         let _ = write!(out, " {c:>11}");
@@ -259,20 +274,39 @@ pub fn summary_table(summary: &Summary) -> String {
     for (title, rows) in [("inputs", &summary.inputs), ("outcomes", &summary.outcomes)] {
         let _ = writeln!(out, "{title}:");
         for named in rows {
-            let s = &named.statistics;
-            let _ = write!(out, "{:<width$} {:>11}", named.name, s.count);
-            for value in [s.mean, s.std, s.min, s.p1, s.p5, s.p50, s.p95, s.p99, s.max] {
-                let _ = write!(out, " {:>11}", value.map_or_else(|| "-".to_string(), short));
-            }
-            out.push('\n');
-            out.push_str(&interval_lines(named, width));
+            out.push_str(&statistics_line(named, width));
         }
     }
     let _ = writeln!(
         out,
-        "{:.0} % intervals: under count the fraction of samples with a value (Clopper–Pearson), under mean Student t, under the percentiles order statistics (- where too few samples)",
-        100.0 * CONFIDENCE
+        "{:.0} % intervals: under count the fraction of samples with a value (Clopper–Pearson), under mean Student t,\n\
+         under the percentiles order statistics (- where too few samples); constant: max − min ≤ {:e} × |value|",
+        100.0 * CONFIDENCE,
+        CONSTANT_RELATIVE_TOLERANCE
     );
+    out
+}
+
+/// One column's statistics (its name on a line of its own when too long), then its intervals.
+fn statistics_line(named: &Named, width: usize) -> String {
+    let s = &named.statistics;
+    let mut out = String::new();
+    let name = if named.name.len() > width {
+        let _ = writeln!(out, "{}", named.name);
+        ""
+    } else {
+        named.name.as_str()
+    };
+    let _ = write!(out, "{name:<width$} {:>11}", s.count);
+    if let Some(value) = constant_value(s) {
+        let _ = writeln!(out, "  constant {}", short(value));
+        return out;
+    }
+    for value in [s.mean, s.std, s.min, s.p5, s.p50, s.p95, s.max] {
+        let _ = write!(out, " {:>11}", value.map_or_else(|| "-".to_string(), short));
+    }
+    out.push('\n');
+    out.push_str(&interval_lines(named, width));
     out
 }
 
@@ -285,7 +319,8 @@ fn interval_lines(named: &Named, width: usize) -> String {
         let happened = named.happened.as_ref().map_or_else(String::new, |h| percent(h.interval[side]));
         let mean = named.intervals.mean.map(|m| m[side]);
         let _ = write!(out, "{:<width$} {happened:>11} {:>11} {:>11} {:>11}", format!("  {:.0} % {label}", 100.0 * named.intervals.confidence), cell(mean), "", "");
-        for interval in named.intervals.percentiles() {
+        let [_, p5, p50, p95, _] = named.intervals.percentiles();
+        for interval in [p5, p50, p95] {
             let _ = write!(out, " {:>11}", cell(interval[side]));
         }
         out.push('\n');
