@@ -151,7 +151,7 @@ fn the_study_table_fits_120_columns_and_shows_a_constant_outcome_as_constant() {
         .replace("\"../aircraft/transport.toml\"", &format!("\"{}/scenes/aircraft/transport.toml\"", env!("CARGO_MANIFEST_DIR")))
         .replace("outcomes = [\n", "outcomes = [\n    \"time_to_airspeed_target_s\",\n");
     std::fs::write(dir.join("turn.toml"), study).unwrap();
-    let table = stdout_ok(&skyfleet_in(&dir, &["montecarlo", "turn.toml", "--samples", "4", "--no-plots", "--no-record", "--quiet", "--out", "turn"]));
+    let table = stdout_ok(&skyfleet_in(&dir, &["montecarlo", "turn.toml", "--samples", "4", "--no-plots", "--no-record", "--out", "turn"]));
     let widest = table.lines().map(|line| line.chars().count()).max().unwrap_or(0);
     assert!(widest <= 120, "{widest} columns:\n{table}");
     // A name longer than the 24-column name field has a line of its own, its values below.
@@ -161,4 +161,22 @@ fn the_study_table_fits_120_columns_and_shows_a_constant_outcome_as_constant() {
     assert_eq!(words, ["4", "constant", "0.0"], "{table}");
     let north = table.lines().find(|line| line.starts_with("final_north_m")).unwrap_or_else(|| panic!("{table}"));
     assert_eq!(north.split_whitespace().count(), 9, "name, count, mean, std, min, p5, p50, p95, max: {north}");
+}
+
+#[test]
+fn trim_text_prints_plain_numbers_with_degrees_and_linearize_prints_the_modes_first() {
+    let dir = out_dir("carry", "text");
+    let trim = stdout_ok(&skyfleet_in(&dir, &["trim", "--aircraft", "transport", "--altitude", "5000", "--mach", "0.6"]));
+    let line = |name: &str| trim.lines().find(|l| l.split_whitespace().next() == Some(name)).unwrap_or_else(|| panic!("{trim}")).to_string();
+    // The §6 trim: α = 0.0448622163 rad = 2.57041565°, δ_T = −0.00704650395 rad = −0.403734937°.
+    assert_eq!(line("alpha_rad").split_whitespace().collect::<Vec<_>>(), ["alpha_rad", "0.0448622163", "(2.570416", "deg)"]);
+    assert_eq!(line("tail_rad").split_whitespace().collect::<Vec<_>>(), ["tail_rad", "-0.00704650395", "(-0.4037349", "deg)"]);
+    assert_eq!(line("thrust_n").split_whitespace().collect::<Vec<_>>(), ["thrust_n", "31824.3155"]);
+    assert!(!trim.contains("e-") || line("residual_norm").contains("e-"), "only the residual in e-notation: {trim}");
+    let linear = stdout_ok(&skyfleet_in(&dir, &["linearize", "--aircraft", "transport", "--altitude", "5000", "--mach", "0.6"]));
+    assert!(linear.starts_with("system       mode"), "{linear}");
+    assert!(linear.contains("phugoid                   -0.002269 ± 0.091810j   0.091838   0.024708  68.436499"), "{linear}");
+    assert!(!linear.contains("A_lon"), "matrices only with --matrices: {linear}");
+    let with = stdout_ok(&skyfleet_in(&dir, &["linearize", "--aircraft", "transport", "--altitude", "5000", "--mach", "0.6", "--matrices"]));
+    assert!(with.starts_with("system       mode") && with.contains("\nA_lon "), "{with}");
 }
