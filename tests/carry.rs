@@ -144,10 +144,10 @@ fn init_refuses_a_non_empty_folder_and_force_never_overwrites() {
 fn the_study_table_fits_120_columns_and_shows_a_constant_outcome_as_constant() {
     let dir = out_dir("carry", "table");
     let shipped = std::fs::read_to_string(format!("{}/scenes/studies/turn_timing_mc.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
-    // The turn study, 20 s long: the Mach 0.6 it starts on is held, so the time to reach that
+    // The turn study, 50 s long: the Mach 0.6 it starts on is held, so the time to reach that
     // airspeed target is 0 s in every sample, while the north position varies with the roll-in.
     let study = shipped
-        .replace("duration_s = 120.0", "duration_s = 20.0")
+        .replace("duration_s = 120.0", "duration_s = 50.0")
         .replace("\"../aircraft/transport.toml\"", &format!("\"{}/scenes/aircraft/transport.toml\"", env!("CARGO_MANIFEST_DIR")))
         .replace("outcomes = [\n", "outcomes = [\n    \"time_to_airspeed_target_s\",\n");
     std::fs::write(dir.join("turn.toml"), study).unwrap();
