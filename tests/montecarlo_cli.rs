@@ -210,12 +210,17 @@ fn an_interrupted_study_finishes_its_recording_and_writes_no_outcomes() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("skyfleet runs");
-    // Signal once the recording has flushed a second of flight (the study flies 300 s).
-    let part = out.join("watch.mcap.part");
+    // Signal once the recording has flushed a second of flight (the study flies 300 s). It is
+    // written in the study's temporary folder beside `out` (`.NAME.part-…`), renamed at the end.
+    let hidden = format!(".{}.part-", out.file_name().unwrap().to_string_lossy());
+    let part = || -> Option<PathBuf> {
+        let folder = std::fs::read_dir(out.parent()?).ok()?.flatten().find(|e| e.file_name().to_string_lossy().starts_with(&hidden))?;
+        Some(folder.path().join("watch.mcap.part"))
+    };
     let deadline = Instant::now() + Duration::from_secs(60);
-    while !std::fs::read(&part).ok().and_then(|bytes| inspect_bytes(&bytes).ok()).is_some_and(|i| i.duration_s() >= 1.0) {
+    while !part().and_then(|p| std::fs::read(p).ok()).and_then(|bytes| inspect_bytes(&bytes).ok()).is_some_and(|i| i.duration_s() >= 1.0) {
         assert!(child.try_wait().unwrap().is_none(), "the study ended before it was signalled");
-        assert!(Instant::now() < deadline, "nothing flushed to {}", part.display());
+        assert!(Instant::now() < deadline, "nothing flushed to {:?}", part());
         std::thread::sleep(Duration::from_millis(20));
     }
     // SAFETY: kill(2) on our own child's pid.
@@ -225,7 +230,7 @@ fn an_interrupted_study_finishes_its_recording_and_writes_no_outcomes() {
     assert_eq!(output.status.code(), Some(130), "{stderr}");
     assert!(stderr.contains("interrupted at t =") && stderr.contains("no outcomes written"), "{stderr}");
     let recording = std::fs::read(out.join("watch.mcap")).expect("the recording was finished and renamed");
-    assert!(!part.exists());
+    assert!(part().is_none() && !out.join("watch.mcap.part").exists(), "the temporary folder became the study's folder");
     let info = inspect_bytes(&recording).expect("reads");
     assert!(info.duration_s() >= 1.0 && info.duration_s() < 299.0, "{} s recorded", info.duration_s());
     assert!(Summary::read(&recording).unwrap().is_some(), "a complete file with its summary");

@@ -55,6 +55,9 @@ pub struct MonteCarloArgs {
     /// No progress output and no table.
     #[arg(long)]
     quiet: bool,
+    /// Replace an `--out` folder that holds another study's results.
+    #[arg(long)]
+    force: bool,
 }
 
 /// A study's size and seed as the command line gives them (`montecarlo`, `slurm submit`).
@@ -91,12 +94,13 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     }
     // Before the shard's temporary folder exists: a task cancelled from then on says so.
     let interrupt = InterruptFlag::install().map_err(|e| CliError::input(format!("cannot install the signal handler: {e}")))?;
+    let manifest = Manifest::new(&study, shard);
     let writer = match shard.is_whole() {
-        true => None,
-        false => Some(ShardWriter::begin(&args.out, Manifest::new(&study, shard)).map_err(output_error)?),
-    };
-    let folder = writer.as_ref().map_or(args.out.clone(), |w| w.folder().to_path_buf());
-    std::fs::create_dir_all(&folder).map_err(|e| CliError::input(format!("cannot create {}: {e}", folder.display())))?;
+        true => ShardWriter::begin_study(&args.out, manifest, args.force),
+        false => ShardWriter::begin(&args.out, manifest),
+    }
+    .map_err(output_error)?;
+    let folder = writer.folder().to_path_buf();
     let record = (!args.no_record && !study.section.watch.is_empty()).then(|| folder.join("watch.mcap"));
     let options = RunOptions { shard, record, interrupt: Some(interrupt), ..RunOptions::new(threads) };
     let range = shard.range(study.section.samples);
@@ -104,10 +108,10 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     let progress = Progress::new(study.scene.steps(), args.quiet, &format!("× {} samples, ", range.end - range.start));
     let flown = study.run(&options, &mut |done, _| progress.update(done, done as f64 * dt_s));
     progress.finish();
-    let results = flown.map_err(|e| {
-        let exit_code = if matches!(e, MonteCarloError::Interrupted { .. }) { EXIT_INTERRUPTED } else { 1 };
-        CliError { message: e.to_string(), exit_code }
-    })?;
+    let results = match flown {
+        Ok(results) => results,
+        Err(error) => return Err(unfinished(error, writer, &args.out)),
+    };
     let table = results.table();
     let summary = table.write(&folder, shard).map_err(output_error)?;
     results.fan.write(&folder).map_err(output_error)?;
@@ -119,9 +123,7 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
         plotted += analysis_plots::analysis_plots(&table, &plots_folder).map_err(output_error)?.len();
     }
     let recording = results.recording.as_ref().map(|r| args.out.join(r.path.strip_prefix(&folder).unwrap_or(&r.path)));
-    if let Some(writer) = writer {
-        writer.commit().map_err(output_error)?;
-    }
+    writer.commit().map_err(output_error)?;
     if args.quiet {
         return requirements_verdict(&summary, args.fail_on_requirement);
     }
@@ -165,6 +167,26 @@ pub(super) fn requirements_verdict(summary: &Summary, fail: bool) -> Result<(), 
         return Ok(());
     }
     Err(CliError { message: format!("{} of {} requirements not shown: {}", failed.len(), summary.requirements.len(), failed.join(", ")), exit_code: EXIT_REQUIREMENT_FAILED })
+}
+
+/// A study that did not finish: an input error leaves nothing; an interrupted whole study
+/// takes `out`'s name unless that holds an earlier result, which it never replaces; any
+/// other failure keeps what was written (a recording to `skyfleet recover`) where it is.
+fn unfinished(error: MonteCarloError, writer: ShardWriter, out: &Path) -> CliError {
+    let folder = writer.folder().to_path_buf();
+    let (message, exit_code) = match &error {
+        MonteCarloError::Input(_) | MonteCarloError::Scene(_) => {
+            writer.abandon();
+            return output_error(error);
+        }
+        MonteCarloError::Interrupted { .. } => match writer.commit_interrupted() {
+            Ok(kept) if kept == folder => (format!("{error}; {} keeps its earlier results", out.display()), EXIT_INTERRUPTED),
+            Ok(kept) => (error.to_string().replace(&folder.display().to_string(), &kept.display().to_string()), EXIT_INTERRUPTED),
+            Err(commit) => (format!("{error}; {commit}"), EXIT_INTERRUPTED),
+        },
+        _ => (format!("{error} (what was written stays in {})", folder.display()), 1),
+    };
+    CliError { message, exit_code }
 }
 
 /// A failure to write what was flown (exit 1), or a refused output folder (bad input, 2).

@@ -84,7 +84,7 @@ impl OutcomeSet {
                 })
                 .collect::<Result<_, _>>()?,
         };
-        let declared = declared.iter().enumerate().map(|(k, spec)| resolve_declared(spec).map_err(|m| (format!("outcome[{k}]"), m))).collect::<Result<Vec<_>, _>>()?;
+        let declared = declared.iter().enumerate().map(|(k, spec)| resolve_declared(spec).map_err(|(key, m)| (format!("outcome[{k}]{key}"), m))).collect::<Result<Vec<_>, _>>()?;
         let set = OutcomeSet { built_in, declared };
         let names = set.names();
         for (k, name) in names.iter().enumerate() {
@@ -143,8 +143,20 @@ impl OutcomeSet {
     }
 }
 
-/// Declared outcome names: state variables by their `STATE_NAMES`, radians reported in degrees.
-fn resolve_declared(spec: &OutcomeSpec) -> Result<Declared, String> {
+/// Declared outcome names: state variables by their `STATE_NAMES`, radians reported in
+/// degrees. Errors name the key (`.tolerance`, `.after_s`, or "" for the entry) and why.
+fn resolve_declared(spec: &OutcomeSpec) -> Result<Declared, (&'static str, String)> {
+    if let Some(tolerance) = spec.tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
+        return Err((".tolerance", format!("tolerance = {tolerance} must be a positive finite number (in the unit of `value`)")));
+    }
+    if !(spec.after_s.is_finite() && spec.after_s >= 0.0) {
+        return Err((".after_s", format!("after_s = {} must be a finite time ≥ 0 s", spec.after_s)));
+    }
+    resolve_watch(spec).map_err(|m| ("", m))
+}
+
+/// The watch of a declared outcome whose tolerance and start are checked.
+fn resolve_watch(spec: &OutcomeSpec) -> Result<Declared, String> {
     let need = |value: Option<f64>, key: &str| value.filter(|v| v.is_finite()).ok_or_else(|| format!("a {:?} outcome needs a finite `{key}`", spec.kind));
     if spec.name.is_empty() || spec.name.contains([',', '"', '\n', '.', '[']) {
         return Err(format!("outcome name `{}` must be non-empty, without commas, quotes, dots or brackets", spec.name));

@@ -90,9 +90,10 @@ impl Manifest {
         (&self.study, self.samples, self.seed, self.shards) == (&other.study, other.samples, other.seed, other.shards)
     }
 
-    /// "shard I/K of SCENE (N samples, seed S, study ID)".
+    /// "shard I/K of SCENE (N samples, seed S, study ID)", or "the study SCENE (…)" when whole.
     pub fn describe(&self) -> String {
-        format!("shard {} of {} ({} samples, seed {}, study {})", self.shard(), self.scene, self.samples, self.seed, self.study)
+        let what = if self.shards == 1 { "the study".to_string() } else { format!("shard {} of", self.shard()) };
+        format!("{what} {} ({} samples, seed {}, study {})", self.scene, self.samples, self.seed, self.study)
     }
 }
 
@@ -103,6 +104,8 @@ pub struct ShardWriter {
     target: PathBuf,
     temporary: PathBuf,
     manifest: Manifest,
+    /// A whole study's writer: its commit replaces an earlier result of the folder.
+    replaces: bool,
 }
 
 impl ShardWriter {
@@ -111,6 +114,18 @@ impl ShardWriter {
     /// temporary folder beside it.
     pub fn begin(target: &Path, manifest: Manifest) -> Result<Self, MonteCarloError> {
         check_target(target, &manifest)?;
+        Self::create(target, manifest, false)
+    }
+
+    /// A whole study's writer: `target` may be absent, empty or hold this study's earlier
+    /// result; another study's result (or results with no manifest) only with `force`, and
+    /// files no study writes never (`MonteCarloError::Input`). Its commit replaces the folder.
+    pub fn begin_study(target: &Path, manifest: Manifest, force: bool) -> Result<Self, MonteCarloError> {
+        check_study_target(target, &manifest, force)?;
+        Self::create(target, manifest, true)
+    }
+
+    fn create(target: &Path, manifest: Manifest, replaces: bool) -> Result<Self, MonteCarloError> {
         let absolute = std::path::absolute(target).map_err(|e| file_error(target, e.to_string()))?;
         let (Some(parent), Some(name)) = (absolute.parent(), absolute.file_name()) else {
             return Err(MonteCarloError::Input(format!("--out {} names no folder to write a shard into", target.display())));
@@ -119,7 +134,7 @@ impl ShardWriter {
         let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
         let temporary = parent.join(format!(".{}.part-{}-{nanos:x}", name.to_string_lossy(), std::process::id()));
         std::fs::create_dir(&temporary).map_err(|e| file_error(&temporary, e.to_string()))?;
-        Ok(ShardWriter { target: target.to_path_buf(), temporary, manifest })
+        Ok(ShardWriter { target: target.to_path_buf(), temporary, manifest, replaces })
     }
 
     /// Where the shard's files are written until [`ShardWriter::commit`].
@@ -135,14 +150,81 @@ impl ShardWriter {
         let text = serde_json::to_string_pretty(&self.manifest).map_err(|e| file_error(&manifest, e.to_string()))? + "\n";
         std::fs::write(&manifest, text).map_err(|e| file_error(&manifest, e.to_string()))?;
         sync_tree(&self.temporary).map_err(|e| file_error(&self.temporary, e.to_string()))?;
+        let earlier = self.move_earlier_aside()?;
         std::fs::rename(&self.temporary, &self.target).map_err(|e| {
             file_error(&self.target, format!("cannot rename the finished shard {} to it ({e}): the shard stays there", self.temporary.display()))
         })?;
         if let Some(parent) = self.target.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::File::open(parent).and_then(|f| f.sync_all()).map_err(|e| file_error(parent, e.to_string()))?;
         }
+        if let Some(earlier) = earlier {
+            std::fs::remove_dir_all(&earlier).map_err(|e| file_error(&earlier, format!("the earlier result moved here could not be removed ({e})")))?;
+        }
         Ok(self.target)
     }
+
+    /// After an interrupted whole study (a shard is never committed unfinished): the folder (its recording, no outcomes) gets the target's
+    /// name when the target holds nothing; else it stays where it was written, so an earlier
+    /// complete result is never replaced by an unfinished one. Returns where the files are.
+    pub fn commit_interrupted(self) -> Result<PathBuf, MonteCarloError> {
+        match self.replaces && is_empty_or_absent(&self.target) {
+            true => self.commit(),
+            false => Ok(self.temporary),
+        }
+    }
+
+    /// Removes the temporary folder of a study that wrote nothing worth keeping.
+    pub fn abandon(self) {
+        let _ = std::fs::remove_dir_all(&self.temporary);
+    }
+
+    /// A whole study's earlier result, renamed beside it (`.NAME.old-…`) until the new one
+    /// has its name; `None` when there is none to replace.
+    fn move_earlier_aside(&self) -> Result<Option<PathBuf>, MonteCarloError> {
+        if !self.replaces || is_empty_or_absent(&self.target) {
+            return Ok(None);
+        }
+        let name = self.temporary.file_name().map_or_else(String::new, |n| n.to_string_lossy().replacen(".part-", ".old-", 1));
+        let aside = self.temporary.with_file_name(name);
+        std::fs::rename(&self.target, &aside).map_err(|e| file_error(&self.target, format!("cannot move the earlier result aside to {} ({e}); the new one stays in {}", aside.display(), self.temporary.display())))?;
+        Ok(Some(aside))
+    }
+}
+
+fn is_empty_or_absent(folder: &Path) -> bool {
+    std::fs::read_dir(folder).map_or(!folder.exists(), |mut entries| entries.next().is_none())
+}
+
+/// The names a study writes into its folder (plots/ holds only plots).
+fn is_study_file(name: &str) -> bool {
+    let watch = Path::new(WATCH_FILE);
+    let siblings = crate::record::sibling_files(watch);
+    ["outcomes.csv", "summary.json", super::fan::FAN_FILE, "plots", WATCH_FILE, MANIFEST_FILE].contains(&name)
+        || crate::record::part_path(watch).as_os_str() == name
+        || siblings.iter().any(|s| s.as_os_str() == name)
+}
+
+/// Refuses a whole study's target that holds another study's result (unless `force`), a
+/// result no manifest identifies (unless `force`), or any file a study does not write.
+fn check_study_target(target: &Path, manifest: &Manifest, force: bool) -> Result<(), MonteCarloError> {
+    if !target.exists() {
+        return Ok(());
+    }
+    if !target.is_dir() {
+        return Err(MonteCarloError::Input(format!("--out {} is a file: name a folder for the study", target.display())));
+    }
+    let names: Vec<String> = std::fs::read_dir(target).map_err(|e| file_error(target, e.to_string()))?.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+    if let Some(foreign) = names.iter().find(|name| !is_study_file(name)) {
+        return Err(MonteCarloError::Input(format!("--out {} holds files no study writes ({foreign}, …): choose a new or empty folder", target.display())));
+    }
+    let held = Manifest::read(target)?;
+    let refused = match &held {
+        _ if names.is_empty() || force => return Ok(()),
+        Some(held) if held.study == manifest.study && held.shards == manifest.shards => return Ok(()),
+        Some(held) => format!("holds the results of {}, not of {}", held.describe(), manifest.describe()),
+        None => format!("holds a study's results ({}, …) with no {MANIFEST_FILE} to say which study", names[0]),
+    };
+    Err(MonteCarloError::Input(format!("--out {} {refused}: choose another folder, or --force to replace them", target.display())))
 }
 
 /// Refuses a target that holds anything but nothing: a complete shard (of this or another

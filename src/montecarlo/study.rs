@@ -252,6 +252,9 @@ impl Study {
         });
         let mut fleet = self.fleet(options)?;
         let flown = self.spawn(&mut fleet, &nominal, range.start, &setups)?;
+        if flown.is_empty() && options.shard.is_whole() {
+            return Err(MonteCarloError::Input(self.nothing_flown(&setups)));
+        }
         let recorder = self.install_recording(&mut fleet, options, &flown)?;
         let build_s = started.elapsed().as_secs_f64();
         let steps = self.scene.steps();
@@ -271,6 +274,13 @@ impl Study {
         }
         let timing = Timing { build_s, fly_s, aircraft: flown.len(), steps };
         Ok(self.results(&mut fleet, options.shard, range.start, setups, &flown, timing, recording))
+    }
+
+    /// "SCENE: none of the N samples could be flown (sample 0, STATUS: WHY)".
+    fn nothing_flown(&self, setups: &[Setup]) -> String {
+        let first = setups.iter().enumerate().find_map(|(k, (_, built))| built.as_ref().err().map(|(status, why)| format!("sample {k}, {status}: {why}")));
+        let why = first.unwrap_or_else(|| "no samples".into()).replace('\n', " ");
+        format!("{}: none of the {} samples could be flown ({why}); no outcomes written", self.scene.path.display(), setups.len())
     }
 
     fn fleet(&self, options: &RunOptions) -> Result<Fleet, MonteCarloError> {

@@ -4,9 +4,15 @@ use std::ffi::OsStr;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+/// The binary under test: the one these tests were built with, or `SKYFLEET_BIN` (another
+/// build, e.g. main's, to see a test fail before its fix).
+pub fn skyfleet_binary() -> PathBuf {
+    std::env::var_os("SKYFLEET_BIN").map_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_skyfleet")), PathBuf::from)
+}
+
 /// Runs `skyfleet ARGS` and returns what it did.
 pub fn skyfleet<S: AsRef<OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).output().expect("skyfleet runs")
+    Command::new(skyfleet_binary()).args(args).output().expect("skyfleet runs")
 }
 
 /// Runs `skyfleet ARGS`, which must succeed; returns its stdout.
