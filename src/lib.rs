@@ -13,6 +13,7 @@
 //!     the step pass), statistics, plots.
 //!   - [`analysis`]: trim, linearisation and atmosphere results as data, shared by the
 //!     commands and the Python bindings (`python/`).
+//!   - [`output`]: small output files written whole (temporary file, fsync, rename).
 //!   - [`cli`]: the `skyfleet` commands.
 
 pub use skyfleet_model as model;
@@ -23,4 +24,5 @@ pub use skyfleet_systems::plain_loop;
 pub mod analysis;
 pub mod cli;
 pub mod montecarlo;
+pub mod output;
 pub mod record;

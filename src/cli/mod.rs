@@ -34,6 +34,20 @@ impl CliError {
     pub fn input(message: impl Into<String>) -> Self {
         CliError { message: message.into(), exit_code: EXIT_INPUT_ERROR }
     }
+
+    /// An output that could not be written (a full disk, a read-only folder): exit code 1.
+    pub fn io(message: impl Into<String>) -> Self {
+        CliError { message: message.into(), exit_code: EXIT_IO_ERROR }
+    }
+}
+
+/// Exit code for an output that could not be written.
+pub const EXIT_IO_ERROR: i32 = 1;
+
+impl From<crate::output::WriteError> for CliError {
+    fn from(error: crate::output::WriteError) -> Self {
+        CliError::io(error.to_string())
+    }
 }
 
 #[derive(Parser, Debug)]

@@ -53,8 +53,29 @@ pub struct CheckArgs {
 /// `skyfleet check`: validates (and trims) every scene without flying; a scene with a
 /// `[monte_carlo]` section is also validated as a study (dispersion paths, distributions,
 /// outcomes), as `skyfleet montecarlo` would before flying.
+/// Every file is checked: each bad one gets its error line (on stderr), and the command
+/// fails (exit 2) when any is bad.
 pub fn check(args: &CheckArgs) -> Result<(), CliError> {
+    let mut bad = 0;
     for path in &args.scenes {
+        match check_one(path) {
+            Ok(line) => println!("{line}"),
+            Err(error) if bad == 0 && args.scenes.len() == 1 => return Err(error),
+            Err(error) => {
+                eprintln!("error: {}", error.message);
+                bad += 1;
+            }
+        }
+    }
+    match bad {
+        0 => Ok(()),
+        _ => Err(CliError::input(format!("{bad} of {} files are bad", args.scenes.len()))),
+    }
+}
+
+/// Validates one scene (and its study); the "PATH: ok (…)" line.
+fn check_one(path: &Path) -> Result<String, CliError> {
+    {
         let scene = scene::load(path).map_err(|e| CliError::input(e.to_string()))?;
         let groups = scene.groups().map_err(|e| CliError::input(e.to_string()))?;
         let summary = format!("{} groups, {} aircraft, {} steps of {} s", groups.len(), scene.aircraft_count(), scene.steps(), scene.file.simulation.dt_s);
@@ -64,9 +85,8 @@ pub fn check(args: &CheckArgs) -> Result<(), CliError> {
         } else {
             String::new()
         };
-        println!("{}: ok ({summary}{study})", path.display());
+        Ok(format!("{}: ok ({summary}{study})", path.display()))
     }
-    Ok(())
 }
 
 /// `skyfleet run`.
@@ -331,7 +351,7 @@ impl Summary {
             "recording": self.recording.as_ref().map(|r| r.path.display().to_string()),
         });
         let text = serde_json::to_string_pretty(&report).unwrap_or_default();
-        std::fs::write(path, text).map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))
+        Ok(crate::output::write_whole(path, text.as_bytes())?)
     }
 }
 
@@ -370,6 +390,6 @@ impl Trace {
     fn write(&self, path: &Path) -> Result<(), CliError> {
         let header = format!("t_s,id,{},status", crate::model::state::STATE_NAMES.join(","));
         let text = std::iter::once(header).chain(self.rows.iter().cloned()).collect::<Vec<_>>().join("\n") + "\n";
-        std::fs::write(path, text).map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))
+        Ok(crate::output::write_whole(path, text.as_bytes())?)
     }
 }

@@ -31,7 +31,7 @@ impl Fan {
     pub fn write(&self, folder: &Path) -> Result<(), MonteCarloError> {
         let path = folder.join(FAN_FILE);
         let text = serde_json::to_string(self).map_err(|e| file_error(&path, e.to_string()))?;
-        std::fs::write(&path, text + "\n").map_err(|e| file_error(&path, e.to_string()))
+        crate::output::write_whole(&path, (text + "\n").as_bytes()).map_err(|e| file_error(&path, e.source.to_string()))
     }
 
     /// Reads `folder`'s `fan.json`; `None` if the folder has none.

@@ -92,6 +92,16 @@ impl Named {
     }
 }
 
+/// A cell's value: empty is a missing value (NaN); anything else must be a finite number
+/// (`to_csv` never writes NaN, inf or text, so they mean a damaged or edited table).
+fn cell_value(text: &str, column: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        _ if text.is_empty() => Ok(f64::NAN),
+        Ok(value) if value.is_finite() => Ok(value),
+        _ => Err(format!("column `{column}`: '{text}' is not a finite number (an empty cell is a missing value)")),
+    }
+}
+
 fn cell(value: f64) -> String {
     if value.is_nan() { String::new() } else { format!("{value:?}") }
 }
@@ -132,8 +142,7 @@ impl OutcomeTable {
                 return Err(bad(k + 2, format!("{} cells, the header has {}", cells.len(), header.len())));
             }
             let index = cells[0].parse().map_err(|_| bad(k + 2, format!("sample '{}' is not an index", cells[0])))?;
-            let number = |c: &str| if c.is_empty() { Ok(f64::NAN) } else { c.parse::<f64>().map_err(|_| bad(k + 2, format!("'{c}' is not a number"))) };
-            let values = cells[2..].iter().map(|c| number(c)).collect::<Result<Vec<_>, _>>()?;
+            let values = cells[2..].iter().zip(&header[2..]).map(|(c, column)| cell_value(c, column).map_err(|m| bad(k + 2, m))).collect::<Result<Vec<_>, _>>()?;
             let (inputs, outcomes) = values.split_at(input_names.len());
             rows.push(SampleRow { index, status: cells[1].to_string(), inputs: inputs.to_vec(), outcomes: outcomes.to_vec() });
         }
@@ -185,12 +194,12 @@ impl OutcomeTable {
     pub fn write(&self, folder: &Path, shard: Shard) -> Result<Summary, MonteCarloError> {
         std::fs::create_dir_all(folder).map_err(|e| io_error(folder, e))?;
         let csv = folder.join("outcomes.csv");
-        std::fs::write(&csv, self.to_csv()).map_err(|e| io_error(&csv, e))?;
+        crate::output::write_whole(&csv, self.to_csv().as_bytes()).map_err(|e| io_error(&csv, e.source))?;
         let summary = self.summary(shard);
         let json = folder.join("summary.json");
         let mut text = serde_json::to_string_pretty(&summary).map_err(|e| MonteCarloError::File { path: json.display().to_string(), message: e.to_string() })?;
         text.push('\n');
-        std::fs::write(&json, text).map_err(|e| io_error(&json, e))?;
+        crate::output::write_whole(&json, text.as_bytes()).map_err(|e| io_error(&json, e.source))?;
         Ok(summary)
     }
 

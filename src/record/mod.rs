@@ -37,6 +37,7 @@ pub mod recover;
 pub mod scene_recording;
 pub mod schema;
 pub mod snapshot;
+pub mod stream;
 pub mod writer;
 
 use std::collections::BTreeMap;
@@ -336,7 +337,7 @@ impl RecordingHandle {
     /// renames `NAME.part` to `NAME`, then writes the viewers' layout beside it. Call between
     /// steps, after the last one.
     pub fn finish(mut self) -> Result<RecordingSummary, RecordError> {
-        let totals = self.join()?;
+        let totals = self.join().map_err(|e| self.write_failed(e))?;
         std::fs::rename(&self.part_path, &self.path).map_err(|e| {
             RecordError::io(format!("cannot rename {} to {}", self.part_path.display(), self.path.display()), e)
         })?;
@@ -347,6 +348,17 @@ impl RecordingHandle {
         let blueprint = blueprint::blueprint_path_for(&self.path);
         blueprint::write_blueprint(&blueprint, &blueprint::application_id_for(&self.path), &topics.watched)?;
         Ok(RecordingSummary { path: self.path.clone(), bytes, totals, layout, blueprint })
+    }
+
+    /// A writer that failed (a full disk): one line naming the `.part`, the OS error, and
+    /// how to rescue what was flushed before it.
+    fn write_failed(&self, error: RecordError) -> RecordError {
+        let reason = match &error {
+            RecordError::Mcap(mcap::McapError::Io(source)) | RecordError::Io { source, .. } => source.to_string(),
+            other => other.to_string(),
+        };
+        let part = self.part_path.display();
+        RecordError::Config(format!("cannot write {part}: {reason}; it holds the flight up to its last flush: `skyfleet recover {part}` rescues it"))
     }
 
     fn join(&mut self) -> Result<WriterTotals, RecordError> {
@@ -377,9 +389,7 @@ fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), RecordError>
 /// Writes a small file whole: to `path.part`, then renamed over `path`, so a reader never
 /// sees half of it.
 pub(crate) fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
-    let part = part_path(path);
-    std::fs::write(&part, bytes).map_err(|e| RecordError::io(format!("cannot write {}", part.display()), e))?;
-    std::fs::rename(&part, path).map_err(|e| RecordError::io(format!("cannot rename {} to {}", part.display(), path.display()), e))
+    crate::output::write_whole(path, bytes).map_err(|e| RecordError::io(format!("cannot write {}", path.display()), e.source))
 }
 
 /// Refuses bytes that do not start with MCAP's magic: what `inspect` and `recover` are given
