@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use super::CliError;
 use crate::record::epoch::format_utc;
+use crate::record::RecordError;
 use crate::record::recover::{default_output, recover};
 
 #[derive(clap::Args, Debug)]
@@ -24,7 +25,11 @@ pub fn run(args: &RecoverArgs) -> Result<(), CliError> {
     if output.exists() && !args.force {
         return Err(CliError::input(format!("{} exists (use --force to overwrite)", output.display())));
     }
-    let report = recover(&args.file, &output).map_err(|e| CliError::input(e.to_string()))?;
+    let report = recover(&args.file, &output).map_err(|e| match &e {
+        // Reading the input is the input's fault; writing the output is an I/O failure.
+        RecordError::Io { context, .. } if !context.starts_with("cannot read") => CliError::io(e.to_string()),
+        _ => CliError::input(e.to_string()),
+    })?;
     println!(
         "{}: {} messages on {} channels, {} metadata, {} attachments",
         report.output.display(),

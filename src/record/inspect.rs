@@ -52,11 +52,18 @@ pub struct Inspection {
     pub undecodable_events: u64,
 }
 
-/// Inspects the file at `path`.
+/// Inspects the file at `path`, read in pieces (`record::stream`): a recording of any size
+/// in bounded memory.
 pub fn inspect_file(path: &Path) -> Result<Inspection, RecordError> {
-    let bytes = std::fs::read(path).map_err(|e| RecordError::io(format!("cannot read {}", path.display()), e))?;
-    super::check_is_mcap(path, &bytes)?;
-    inspect_bytes(&bytes)
+    let mut inspection = Inspection { complete: super::stream::has_summary(path), ..Default::default() };
+    let (mut schemas, mut channel_topic) = (HashMap::new(), HashMap::new());
+    inspection.stopped_by = super::stream::for_each_record(path, |record| {
+        inspection.add(record, &mut schemas, &mut channel_topic);
+        Ok(())
+    })?;
+    inspection.chunks = super::stream::count_chunks(path);
+    inspection.topics.sort_by(|a, b| a.topic.cmp(&b.topic));
+    Ok(inspection)
 }
 
 /// Inspects an MCAP file in memory.

@@ -8,7 +8,6 @@ use std::collections::HashMap;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use mcap::read::{ChunkFlattener, Options};
 use mcap::records::{MessageHeader, Record};
 use mcap::{Compression, WriteOptions};
 
@@ -45,20 +44,28 @@ pub fn recover(input: &Path, output: &Path) -> Result<RecoveryReport, RecordErro
     if input == output {
         return Err(RecordError::Config("recover: the output must differ from the input".into()));
     }
-    let bytes = std::fs::read(input).map_err(|e| RecordError::io(format!("cannot read {}", input.display()), e))?;
-    super::check_is_mcap(input, &bytes)?;
+    super::stream::open(input)?;
     let part = super::part_path(output);
     let file = std::fs::File::create(&part).map_err(|e| RecordError::io(format!("cannot create {}", part.display()), e))?;
     let options =
         WriteOptions::new().compression(Some(Compression::Zstd)).chunk_size(Some(CHUNK_SIZE_BYTES)).compression_threads(0);
     let mut writer = options.create(BufWriter::new(file))?;
-    let mut report = copy_records(&bytes, &mut writer)?;
-    writer.finish()?;
-    drop(writer);
+    let mut report = copy_records(input, &mut writer).map_err(|e| written_error(&part, e))?;
+    writer.finish().map_err(|e| written_error(&part, e.into()))?;
+    let file = writer.into_inner().into_inner().map_err(|e| RecordError::io(format!("cannot write {}", part.display()), e.into_error()))?;
+    file.sync_all().map_err(|e| RecordError::io(format!("cannot write {}", part.display()), e))?;
     std::fs::rename(&part, output)
         .map_err(|e| RecordError::io(format!("cannot rename {} to {}", part.display(), output.display()), e))?;
     report.output = output.to_path_buf();
     Ok(report)
+}
+
+/// A failure while writing the recovered file: its path and the OS error (a full disk).
+fn written_error(part: &Path, error: RecordError) -> RecordError {
+    match error {
+        RecordError::Mcap(mcap::McapError::Io(source)) => RecordError::io(format!("cannot write {}", part.display()), source),
+        other => other,
+    }
 }
 
 /// Old → new ids while copying.
@@ -73,29 +80,18 @@ struct IdMap {
 /// metadata record or attachment closes the open chunk, so written in file order after the
 /// channels of an older recording it would leave a chunk without messages, which strict
 /// readers (Foxglove) refuse.
-fn copy_records<W: std::io::Write + std::io::Seek>(bytes: &[u8], writer: &mut mcap::Writer<W>) -> Result<RecoveryReport, RecordError> {
+fn copy_records<W: std::io::Write + std::io::Seek>(input: &Path, writer: &mut mcap::Writer<W>) -> Result<RecoveryReport, RecordError> {
     let mut report = RecoveryReport::default();
     let mut ids = IdMap::default();
     for pass in [Pass::OutsideChunks, Pass::Chunked] {
-        report.stopped_by = None;
-        for record in ChunkFlattener::new_with_options(bytes, Options::IgnoreEndMagic.into())? {
-            let record = match record {
-                Ok(record) => record,
-                Err(error) => {
-                    report.stopped_by = Some(error.to_string());
-                    break;
-                }
-            };
-            if matches!(record, Record::DataEnd(_)) {
-                // The summary section repeats schemas and channels: the data section is all.
-                break;
-            }
-            if pass.copies(&record) {
-                copy_record(record, writer, &mut ids, &mut report)?;
-            }
-        }
+        // The scan ends at the data end: the summary section repeats schemas and channels.
+        let stopped_by = super::stream::for_each_record(input, |record| match pass.copies(&record) {
+            true => copy_record(record, writer, &mut ids, &mut report),
+            false => Ok(()),
+        })?;
+        report.stopped_by = stopped_by;
     }
-    if report.stopped_by.is_none() && mcap::read::footer(bytes).is_err() {
+    if report.stopped_by.is_none() && super::stream::footer(input).is_none() {
         report.stopped_by = Some("the file ends without a footer".into());
     }
     Ok(report)
