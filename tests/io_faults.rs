@@ -114,3 +114,48 @@ fn small_outputs_on_a_full_disk_are_whole_or_absent() {
         assert!(!name.starts_with('.') && (name != "outcomes.csv" || bytes.len() > whole), "{name}: {} bytes, a truncated or temporary file", bytes.len());
     }
 }
+
+/// Runs `skyfleet ARGS` with its address space limited to `bytes` (prlimit --as).
+fn skyfleet_limited(bytes: u64, args: &[&str]) -> std::process::Output {
+    Command::new("prlimit").arg(format!("--as={bytes}")).arg(common::skyfleet_binary()).args(args).output().expect("prlimit runs")
+}
+
+#[test]
+fn inspect_and_recover_stream_a_recording_larger_than_their_memory() {
+    const LIMIT: u64 = 64 << 20;
+    let folder = out_dir("io-faults", "large");
+    let recording = folder.join("large.mcap");
+    skyfleet_ok(&["record-demo", "--aircraft", "4000", "--seconds", "20", "--out", recording.to_str().unwrap()]);
+    let size = std::fs::metadata(&recording).unwrap().len();
+    assert!(size > LIMIT, "{size} bytes: the recording must exceed the limit");
+    let inspected = skyfleet_limited(LIMIT, &["inspect", "--json", recording.to_str().unwrap()]);
+    assert!(inspected.status.success(), "{}", String::from_utf8_lossy(&inspected.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&inspected.stdout).unwrap();
+    let summary = mcap::read::Summary::read(&std::fs::read(&recording).unwrap()).unwrap().unwrap();
+    assert_eq!(json["messages"].as_u64(), Some(summary.stats.as_ref().unwrap().message_count));
+    assert_eq!(json["chunks"].as_u64(), Some(summary.chunk_indexes.len() as u64));
+    assert_eq!(json["complete"].as_bool(), Some(true));
+    // A killed run's .part: the first 80 % of the file, recovered under the same limit.
+    let part = folder.join("cut.mcap.part");
+    let mut input = std::fs::File::open(&recording).unwrap();
+    std::io::copy(&mut std::io::Read::take(&mut input, size * 4 / 5), &mut std::fs::File::create(&part).unwrap()).unwrap();
+    let recovered = skyfleet_limited(LIMIT, &["recover", part.to_str().unwrap()]);
+    assert!(recovered.status.success(), "{}", String::from_utf8_lossy(&recovered.stderr));
+    let rescued = mcap::read::Summary::read(&std::fs::read(folder.join("cut.mcap")).unwrap()).unwrap().expect("a complete file");
+    let messages = rescued.stats.unwrap().message_count;
+    assert!(messages > summary.stats.unwrap().message_count / 2, "{messages} messages rescued");
+}
+
+#[test]
+fn a_fleet_beyond_the_memory_limit_fails_with_one_line_before_allocating() {
+    const LIMIT: u64 = 1 << 30;
+    let output = skyfleet_limited(LIMIT, &["bench", "--aircraft", "100000000", "--steps", "1"]);
+    common::assert_input_error(&output, &["--aircraft: 100000000 aircraft need about 95.37 GiB (1024 bytes each) but", "GiB is available", "fly at most"]);
+    let folder = out_dir("io-faults", "huge-fleet");
+    let scene = folder.join("huge.toml");
+    let text = std::fs::read_to_string("scenes/fleet_100k.toml").unwrap().replace("aircraft/", concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/"));
+    let count = text.lines().find(|l| l.starts_with("count = ")).expect("a count").to_string();
+    std::fs::write(&scene, text.replacen(&count, "count = 10000000", 1)).unwrap();
+    let output = skyfleet_limited(LIMIT, &["run", scene.to_str().unwrap(), "--no-record", "--quiet"]);
+    common::assert_input_error(&output, &[&format!("{}: 10000000 aircraft need about 9.54 GiB", scene.display())]);
+}

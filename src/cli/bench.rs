@@ -59,6 +59,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if let Some(scene) = &args.scene {
         return super::bench_scene::run(&args.timing(), scene);
     }
+    super::memory::check_fleet_fits("--aircraft", args.aircraft as u64)?;
     let definition = AircraftDefinition::from_file(&args.aircraft_file).map_err(|e| CliError::input(e.to_string()))?;
     let model = FlightModel::new(&definition).map_err(|e| CliError::input(e.to_string()))?;
     let trim = closed_form_level_trim(&model, 5000.0, SpeedSpec::Mach(0.6))

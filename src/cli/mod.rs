@@ -7,6 +7,7 @@ mod bench_scene;
 mod bench_timing;
 mod inspect;
 mod linearize;
+mod memory;
 mod merge;
 mod montecarlo;
 mod outputs;

@@ -93,6 +93,7 @@ fn check_one(path: &Path) -> Result<String, CliError> {
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let mut scene = scene::load(&args.scene).map_err(|e| CliError::input(e.to_string()))?;
     apply_overrides(&mut scene, args)?;
+    super::memory::check_fleet_fits(&scene.path.display().to_string(), scene.aircraft_count() as u64)?;
     let groups = scene.groups().map_err(|e| CliError::input(e.to_string()))?;
     check_outputs(&scene, args)?;
     let recording = recording_config(&scene, args)?;
