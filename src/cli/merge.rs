@@ -45,6 +45,7 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     let fans = args.folders.iter().map(|folder| Fan::read(folder)).collect::<Result<Option<Vec<_>>, _>>().map_err(input)?;
     let fan = fans.map(Fan::merge).transpose().map_err(input)?;
     let summary = merged.write(&args.out, Shard::WHOLE).map_err(output)?;
+    shard_dir::write_whole_manifest(&args.folders, &args.out).map_err(output)?;
     if let Some(fan) = &fan {
         fan.write(&args.out).map_err(output)?;
     }

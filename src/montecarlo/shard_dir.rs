@@ -301,6 +301,16 @@ pub fn check_set(folders: &[PathBuf]) -> Result<(), MonteCarloError> {
     }
 }
 
+/// Writes into `out` the manifest of the whole study whose shards `folders` hold (as a single
+/// run of it writes), when they have manifests; the merged folder then names its study.
+pub fn write_whole_manifest(folders: &[PathBuf], out: &Path) -> Result<(), MonteCarloError> {
+    let Some(Some(first)) = folders.first().map(|f| Manifest::read(f)).transpose()? else { return Ok(()) };
+    let whole = Manifest { shard: 0, shards: 1, first_sample: 0, end_sample: first.samples, ..first };
+    let path = out.join(MANIFEST_FILE);
+    let text = serde_json::to_string_pretty(&whole).map_err(|e| file_error(&path, e.to_string()))? + "\n";
+    crate::output::write_whole(&path, text.as_bytes()).map_err(|e| file_error(&path, e.source.to_string()))
+}
+
 /// The folders of `folders` that hold a watch recording (`watch.mcap`).
 pub fn watch_recordings(folders: &[PathBuf]) -> Vec<&PathBuf> {
     folders.iter().filter(|folder| folder.join(WATCH_FILE).is_file()).collect()
