@@ -147,10 +147,10 @@ impl OutcomeSet {
 /// degrees. Errors name the key (`.tolerance`, `.after_s`, or "" for the entry) and why.
 fn resolve_declared(spec: &OutcomeSpec) -> Result<Declared, (&'static str, String)> {
     if let Some(tolerance) = spec.tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
-        return Err((".tolerance", format!("tolerance = {tolerance} must be a positive finite number (in the unit of `value`)")));
+        return Err((".tolerance", format!("tolerance = {tolerance:?} must be a positive finite number (in the unit of `value`)")));
     }
     if !(spec.after_s.is_finite() && spec.after_s >= 0.0) {
-        return Err((".after_s", format!("after_s = {} must be a finite time ≥ 0 s", spec.after_s)));
+        return Err((".after_s", format!("after_s = {:?} must be a finite time ≥ 0 s", spec.after_s)));
     }
     resolve_watch(spec).map_err(|m| ("", m))
 }
