@@ -45,7 +45,8 @@ pub fn recover(input: &Path, output: &Path) -> Result<RecoveryReport, RecordErro
         return Err(RecordError::Config("recover: the output must differ from the input".into()));
     }
     super::stream::open(input)?;
-    let part = super::part_path(output);
+    // Not `output.part`: for `NAME.mcap.part` that is the input itself, read while writing.
+    let part = crate::output::temporary_path(output);
     let file = std::fs::File::create(&part).map_err(|e| RecordError::io(format!("cannot create {}", part.display()), e))?;
     let options =
         WriteOptions::new().compression(Some(Compression::Zstd)).chunk_size(Some(CHUNK_SIZE_BYTES)).compression_threads(0);
