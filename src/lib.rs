@@ -15,6 +15,7 @@
 //!     commands and the Python bindings (`python/`).
 //!   - [`outputs`]: the checks on a run's output paths, shared by the commands and the
 //!     Python bindings.
+//!   - [`whole_file`]: small output files written whole (temporary file, fsync, rename).
 //!   - [`cli`]: the `skyfleet` commands.
 
 pub use skyfleet_model as model;
@@ -26,4 +27,5 @@ pub mod analysis;
 pub mod cli;
 pub mod montecarlo;
 pub mod outputs;
+pub mod whole_file;
 pub mod record;

@@ -8,6 +8,7 @@ mod bench_timing;
 mod init;
 mod inspect;
 mod linearize;
+mod memory;
 mod merge;
 mod montecarlo;
 mod record_demo;
@@ -33,6 +34,20 @@ impl CliError {
     /// Bad input: exit code 2.
     pub fn input(message: impl Into<String>) -> Self {
         CliError { message: message.into(), exit_code: EXIT_INPUT_ERROR }
+    }
+
+    /// An output that could not be written (a full disk, a read-only folder): exit code 1.
+    pub fn io(message: impl Into<String>) -> Self {
+        CliError { message: message.into(), exit_code: EXIT_IO_ERROR }
+    }
+}
+
+/// Exit code for an output that could not be written.
+pub const EXIT_IO_ERROR: i32 = 1;
+
+impl From<crate::whole_file::WriteError> for CliError {
+    fn from(error: crate::whole_file::WriteError) -> Self {
+        CliError::io(error.to_string())
     }
 }
 
