@@ -1,5 +1,5 @@
-//! Events set: status changes (ground contact, limit exceeded, diverged) and first-seen
-//! validity warnings become log entries, in aircraft order, without stopping the fleet.
+//! Events set: status changes (ground contact, limit exceeded, diverged, out of the model's
+//! domain) and first-seen validity warnings become log entries, in aircraft order, without stopping the fleet.
 
 use bevy_ecs::prelude::*;
 
@@ -17,22 +17,28 @@ pub enum EventKind {
     LimitExceeded,
     /// The state became non-finite: frozen at the last finite state.
     Diverged,
-    /// H above 20 km (warning, flight continues).
+    /// H above 20 km, where the atmosphere (eq 1.10) is undefined: frozen below it.
     AboveCeiling,
     /// Mach above 0.85 (warning).
     HighMach,
     /// ω below flight idle 0.325 (warning).
     EngineBelowRange,
+    /// V ≤ 0, where eqs 1.7 and 1.63 divide by V: frozen at the last V > 0.
+    AirspeedNotPositive,
+    /// |α| above 0.3 rad, beyond the linear lift's plausible range (warning).
+    AlphaBeyondValidity,
 }
 
 impl EventKind {
-    pub const ALL: [EventKind; 6] = [
+    pub const ALL: [EventKind; 8] = [
         EventKind::GroundContact,
         EventKind::LimitExceeded,
         EventKind::Diverged,
         EventKind::AboveCeiling,
         EventKind::HighMach,
         EventKind::EngineBelowRange,
+        EventKind::AirspeedNotPositive,
+        EventKind::AlphaBeyondValidity,
     ];
 
     /// snake_case name, as in logs and summaries.
@@ -44,6 +50,8 @@ impl EventKind {
             EventKind::AboveCeiling => "above_ceiling",
             EventKind::HighMach => "high_mach",
             EventKind::EngineBelowRange => "engine_below_range",
+            EventKind::AirspeedNotPositive => "airspeed_not_positive",
+            EventKind::AlphaBeyondValidity => "alpha_beyond_validity",
         }
     }
 
@@ -53,15 +61,22 @@ impl EventKind {
             FlightStatus::Landed => Some(EventKind::GroundContact),
             FlightStatus::LimitExceeded => Some(EventKind::LimitExceeded),
             FlightStatus::Diverged => Some(EventKind::Diverged),
+            FlightStatus::AboveCeiling => Some(EventKind::AboveCeiling),
+            FlightStatus::AirspeedNotPositive => Some(EventKind::AirspeedNotPositive),
         }
     }
 
     fn of_warning_bit(bit: u8) -> EventKind {
         match bit {
-            warning::ABOVE_CEILING => EventKind::AboveCeiling,
             warning::HIGH_MACH => EventKind::HighMach,
+            warning::ALPHA_BEYOND_VALIDITY => EventKind::AlphaBeyondValidity,
             _ => EventKind::EngineBelowRange,
         }
+    }
+
+    /// True for the events that freeze the aircraft (every status but flying).
+    pub fn stops_aircraft(self) -> bool {
+        !matches!(self, EventKind::HighMach | EventKind::EngineBelowRange | EventKind::AlphaBeyondValidity)
     }
 }
 
@@ -105,7 +120,7 @@ pub fn collect_events(
             }
         }
         let new_bits = health.warnings & !status.reported_warnings & warning::ALL;
-        for bit in [warning::ABOVE_CEILING, warning::HIGH_MACH, warning::ENGINE_BELOW_RANGE] {
+        for bit in warning::EACH {
             if new_bits & bit != 0 {
                 let kind = EventKind::of_warning_bit(bit);
                 log.events.push(FleetEvent { aircraft: id, kind, time_s: step_end_s, state: state.0 });

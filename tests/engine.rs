@@ -289,16 +289,31 @@ fn ground_contact_and_nan_injection_affect_only_their_aircraft() {
 fn validity_warnings_are_recorded_once_and_flight_continues() {
     let model = transport();
     let (state, controls) = cruise_trim(&model);
-    let high = State { altitude_m: 20_080.0, ..state };
+    let high_alpha = State { alpha_rad: 0.35, ..state };
     let fast = State { airspeed_mps: 0.87 * 320.5, ..state };
     let slow_engine = State { engine_speed: 0.2, ..state };
     let mut fleet = Fleet::new(FleetConfig::default()).expect("fleet");
     let model_ref = fleet.add_model(model);
-    fleet.spawn([(model_ref, high, controls), (model_ref, fast, controls), (model_ref, slow_engine, controls)]);
+    fleet.spawn([(model_ref, high_alpha, controls), (model_ref, fast, controls), (model_ref, slow_engine, controls)]);
     fleet.run(20);
     let kinds: Vec<(u32, EventKind)> = fleet.events().iter().map(|e| (e.aircraft.0, e.kind)).collect();
-    assert_eq!(kinds, vec![(0, EventKind::AboveCeiling), (1, EventKind::HighMach), (2, EventKind::EngineBelowRange)]);
+    assert_eq!(kinds, vec![(0, EventKind::AlphaBeyondValidity), (1, EventKind::HighMach), (2, EventKind::EngineBelowRange)]);
     assert!(fleet.states().iter().all(|(_, _, health)| health.status == FlightStatus::Flying));
+}
+
+/// #16 item 4: above the 20 km ceiling (SPEC_NOTES §2.2 on eq 1.10) is no longer a warning
+/// the aircraft flies on with: it stops there, frozen at its last state.
+#[test]
+fn above_the_ceiling_stops_the_aircraft() {
+    let model = transport();
+    let (state, controls) = cruise_trim(&model);
+    let high = State { altitude_m: 20_080.0, ..state };
+    let mut fleet = single_fleet(model, high, controls, 0.01);
+    fleet.run(20);
+    let (_, end, health) = fleet.states()[0];
+    assert_eq!(health.status, FlightStatus::AboveCeiling);
+    assert_eq!(end, high);
+    assert_eq!(fleet.events().iter().map(|e| e.kind).collect::<Vec<_>>(), vec![EventKind::AboveCeiling]);
 }
 
 #[test]

@@ -347,3 +347,40 @@ fn cli_trim_exit_codes() {
     let missing = run_cli(&["trim", "--aircraft", "no/such/file.toml", "--altitude", "5000", "--mach", "0.6"]);
     assert_eq!(missing.status.code(), Some(2));
 }
+
+/// Physics audit of #16: under `bank_kinematics = "exact"` (γ̇1 = p + γ̇3 sin γ2) a trimmed
+/// climbing turn held p = 0 and drifted in bank (25° → 28.25° in 60 s). The trim now solves
+/// the roll rate p = −γ̇3 sin γ2 and the aileron that holds it: the bank stays within 0.01°
+/// over 60 s of RK4 at 0.01 s, and the trim satisfies γ̇1 = ṗ = 0.
+#[test]
+fn an_exact_kinematics_climbing_turn_holds_its_bank_for_a_minute() {
+    use skyfleet::integrator::Integrator;
+    let mut definition = common::transport_definition();
+    definition.options.bank_kinematics = skyfleet::model::aircraft::BankKinematics::Exact;
+    let model = model_of(&definition);
+    let bank_rad = 25f64.to_radians();
+    let request = spec6_request().with_flight_path(3f64.to_radians()).with_bank(bank_rad);
+    let point = newton(&model, &request);
+    let rates = model.derivative(&point.state, &point.controls);
+    assert!(rates.bank_rad.abs() < 1e-9 && rates.roll_rate_radps.abs() < 1e-9, "γ̇1 {:e}, ṗ {:e}", rates.bank_rad, rates.roll_rate_radps);
+    let expected_p = -rates.heading_rad * point.state.flight_path_rad.sin();
+    assert!((point.state.roll_rate_radps - expected_p).abs() < 1e-9, "p {} vs −γ̇3 sin γ2 {expected_p}", point.state.roll_rate_radps);
+    assert!(point.controls.aileron_rad.abs() > 0.0 && point.controls.aileron_rad.abs() < 0.01, "aileron {}", point.controls.aileron_rad);
+    let mut state = point.state;
+    let mut health = skyfleet::step::Health::default();
+    let mut worst_deg: f64 = 0.0;
+    for k in 0..6000 {
+        skyfleet::step::advance(&model, Integrator::Rk4, 0.01, k as f64 * 0.01, &mut state, &point.controls, &mut health);
+        worst_deg = worst_deg.max((state.bank_rad - bank_rad).abs().to_degrees());
+    }
+    assert!(worst_deg < 0.01, "the bank drifted by {worst_deg}° in 60 s");
+}
+
+/// The same turn under the printed kinematics keeps p = 0 and no aileron (its bits are
+/// checked by the §6 tables and tests/trim_point.rs).
+#[test]
+fn a_printed_kinematics_climbing_turn_needs_no_roll_rate() {
+    let request = spec6_request().with_flight_path(3f64.to_radians()).with_bank(25f64.to_radians());
+    let point = newton(&transport(), &request);
+    assert_eq!((point.state.roll_rate_radps, point.controls.aileron_rad), (0.0, 0.0));
+}

@@ -35,7 +35,7 @@ class Fleet:
     def states(self) -> npt.NDArray[np.float64]:
         """(N, 11) states in id order, columns STATE_NAMES."""
     def statuses(self) -> List[str]:
-        """Each aircraft's status: flying, landed, limit_exceeded or diverged."""
+        """Each aircraft's status: flying, landed, limit_exceeded, diverged, above_ceiling or airspeed_not_positive."""
     def controls(self) -> npt.NDArray[np.float64]:
         """(N, 4) control inputs in id order, columns CONTROL_NAMES."""
     def set_controls(self, controls: npt.NDArray[np.float64]) -> None:

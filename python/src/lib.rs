@@ -245,7 +245,8 @@ impl PyFleet {
         Ok(array.into_pyarray(py))
     }
 
-    /// Every aircraft's status ("flying", "landed", "limit_exceeded", "diverged"), in id order.
+    /// Every aircraft's status ("flying", "landed", "limit_exceeded", "diverged", "above_ceiling",
+    /// "airspeed_not_positive"), in id order.
     fn statuses(&mut self) -> PyResult<Vec<&'static str>> {
         guarded(|| Ok(self.fleet.states().iter().map(|(_, _, health)| status_name(health.status)).collect()))
     }

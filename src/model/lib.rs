@@ -20,6 +20,7 @@
 //!
 //! **Around the blocks**, each depending only on the modules listed before it:
 //! - [`maths`]: the deterministic sin, cos, exp, ln and the vector-lane kernels.
+//! - [`validity`]: the model's domain (V > 0, H ≤ 20 km, M < 1) and accuracy marks.
 //! - [`integrator`]: fixed-step Euler, RK2 and RK4 over the derivative.
 //! - [`pilot`]: what flies an aircraft: scheduled control signals and the autopilot.
 //! - [`step`]: one aircraft's (or a batch's) step with validity and ground checks: the
@@ -40,6 +41,8 @@ pub mod motion;
 pub mod propulsion;
 pub mod state;
 pub mod thrust_lapse;
+
+pub mod validity;
 
 pub mod integrator;
 pub mod pilot;

@@ -9,14 +9,11 @@
 use crate::pilot::{self, Pilot};
 use crate::integrator::{self, Integrator};
 use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
-use crate::environment::{self, MAX_GEOPOTENTIAL_M};
-use crate::propulsion::IDLE_SPEED;
+use crate::environment;
+use crate::validity::{self, DomainExit};
 use crate::{Controls, FlightModel, PreparedControls, State, StateTerms};
 
-/// Mach number above which the model's accuracy is questionable (chapter targets 0.85).
-pub const MACH_WARNING: f64 = 0.85;
-/// Mach number at which the model stops being defined (eqs 1.41, 1.78): a hard limit.
-pub const MACH_LIMIT: f64 = 1.0;
+pub use crate::validity::{MACH_LIMIT, MACH_WARNING};
 
 /// Where an aircraft is in its life. Only `Flying` aircraft are stepped.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
@@ -31,18 +28,38 @@ pub enum FlightStatus {
     LimitExceeded = 2,
     /// The state became non-finite: frozen at the last finite state.
     Diverged = 3,
+    /// Geopotential altitude above 20 km, where the ISA of eq 1.10 is undefined (SPEC_NOTES
+    /// §2.2): frozen at the last state below the ceiling, at the interpolated crossing time.
+    AboveCeiling = 4,
+    /// V ≤ 0, where eqs 1.7 and 1.63 divide by V: frozen at the last state with V > 0, at
+    /// the interpolated time V reached 0.
+    AirspeedNotPositive = 5,
+}
+
+impl FlightStatus {
+    /// The status of an aircraft that left the model's domain at `exit`.
+    fn of_exit(exit: DomainExit) -> FlightStatus {
+        match exit {
+            DomainExit::AboveCeiling => FlightStatus::AboveCeiling,
+            DomainExit::AirspeedNotPositive => FlightStatus::AirspeedNotPositive,
+        }
+    }
 }
 
 /// Validity warnings, set once when first seen (bits of [`Health::warnings`]).
+/// Bit 0 is no longer used: above the ceiling now stops the aircraft
+/// ([`FlightStatus::AboveCeiling`]).
 pub mod warning {
-    /// Geopotential altitude above 20 km (ISA model undefined, eq 1.10).
-    pub const ABOVE_CEILING: u8 = 1 << 0;
     /// Mach above 0.85.
     pub const HIGH_MACH: u8 = 1 << 1;
     /// Engine speed ω below flight idle 0.325 (engine model invalid).
     pub const ENGINE_BELOW_RANGE: u8 = 1 << 2;
+    /// |α| above 0.3 rad, the plausible range of the linear lift (the bound trim uses).
+    pub const ALPHA_BEYOND_VALIDITY: u8 = 1 << 3;
+    /// Every warning bit, in the order the event log reports them.
+    pub const EACH: [u8; 3] = [HIGH_MACH, ENGINE_BELOW_RANGE, ALPHA_BEYOND_VALIDITY];
     /// Every warning bit.
-    pub const ALL: u8 = ABOVE_CEILING | HIGH_MACH | ENGINE_BELOW_RANGE;
+    pub const ALL: u8 = HIGH_MACH | ENGINE_BELOW_RANGE | ALPHA_BEYOND_VALIDITY;
 }
 
 /// Status and validity record of one aircraft.
@@ -227,8 +244,9 @@ impl integrator::LaneRates<LANES> for BatchRates<'_> {
 }
 
 /// Accepts `next` as the aircraft's state after the step, or stops it: diverged (not finite
-/// in every recorded type: [`State::is_recordable`]),
-/// limit exceeded (Mach ≥ 1) or landed (interpolated to h = 0). Records new warnings.
+/// in every recorded type: [`State::is_recordable`]), limit exceeded (Mach ≥ 1), out of the
+/// model's domain ([`validity::domain_exit`]: V ≤ 0 or above the ceiling) or landed
+/// (interpolated to h = 0), whichever boundary the step crosses first. Records new warnings.
 #[inline(always)]
 fn finish(next: &State, state: &mut State, health: &mut Health, dt_s: f64, time_s: f64) -> StepChange {
     let end_time_s = time_s + dt_s;
@@ -242,15 +260,19 @@ fn finish(next: &State, state: &mut State, health: &mut Health, dt_s: f64, time_
         *state = *next;
         return stop(health, FlightStatus::LimitExceeded, end_time_s);
     }
-    if next.altitude_m <= 0.0 {
-        let fraction = state.altitude_m / (state.altitude_m - next.altitude_m);
-        let contact_fraction = if fraction.is_finite() { fraction.clamp(0.0, 1.0) } else { 1.0 };
+    let ground = (next.altitude_m <= 0.0).then(|| validity::crossing_fraction(state.altitude_m, next.altitude_m, 0.0));
+    if let Some((exit, fraction)) = validity::domain_exit(state, next, geopotential_m)
+        && ground.is_none_or(|contact| fraction < contact)
+    {
+        return stop(health, FlightStatus::of_exit(exit), time_s + fraction * dt_s);
+    }
+    if let Some(contact_fraction) = ground {
         *state = interpolate(state, next, contact_fraction);
         state.altitude_m = 0.0;
         return stop(health, FlightStatus::Landed, time_s + contact_fraction * dt_s);
     }
     *state = *next;
-    let warnings = warnings_of(state, geopotential_m, mach);
+    let warnings = warnings_of(state, mach);
     change.new_warnings = warnings & !health.warnings;
     health.warnings |= warnings;
     change
@@ -271,18 +293,18 @@ fn speed_of_sound_at(geopotential_m: f64) -> f64 {
     (environment::GAMMA_AIR * environment::R_AIR * temperature).sqrt()
 }
 
-/// Warning bits that apply to a state at geopotential altitude H and Mach M.
+/// Warning bits that apply to a state at Mach M ([`validity`]'s accuracy marks).
 #[inline]
-pub fn warnings_of(state: &State, geopotential_m: f64, mach: f64) -> u8 {
+pub fn warnings_of(state: &State, mach: f64) -> u8 {
     let mut bits = 0;
-    if geopotential_m > MAX_GEOPOTENTIAL_M {
-        bits |= warning::ABOVE_CEILING;
-    }
-    if mach > MACH_WARNING {
+    if validity::mach_beyond_accuracy(mach) {
         bits |= warning::HIGH_MACH;
     }
-    if state.engine_speed < IDLE_SPEED - 1e-9 {
+    if validity::engine_below_range(state.engine_speed) {
         bits |= warning::ENGINE_BELOW_RANGE;
+    }
+    if validity::alpha_beyond_validity(state.alpha_rad) {
+        bits |= warning::ALPHA_BEYOND_VALIDITY;
     }
     bits
 }

@@ -14,7 +14,9 @@ use crate::systems::EventKind;
 use crate::systems::FleetEvent;
 use crate::montecarlo::tracker::{OutcomeTracker, Watch, WatchKind};
 
-/// Built-in outcomes, in column order.
+/// Built-in outcomes, in column order. The first [`DEFAULT_BUILT_IN`] are a study's columns
+/// when it selects none; the rest (events added later) only when selected by name, so the
+/// tables of existing studies keep their columns.
 pub const BUILT_IN: &[&str] = &[
     "final_altitude_m",
     "final_airspeed_mps",
@@ -40,7 +42,12 @@ pub const BUILT_IN: &[&str] = &[
     "above_ceiling_time_s",
     "high_mach_time_s",
     "engine_below_range_time_s",
+    "airspeed_not_positive_time_s",
+    "alpha_beyond_validity_time_s",
 ];
+
+/// How many of [`BUILT_IN`] a study without an `outcomes` selection gets.
+pub const DEFAULT_BUILT_IN: usize = 24;
 
 /// Tolerances of the built-in autopilot-target times: the autopilot's promises.
 pub const ALTITUDE_TOLERANCE_M: f64 = 5.0;
@@ -71,7 +78,7 @@ impl OutcomeSet {
     /// name the offending entry (`outcomes[i]` or `outcome[i]`) and what is allowed.
     pub fn new(selected: Option<&[String]>, declared: &[OutcomeSpec]) -> Result<Self, (String, String)> {
         let built_in = match selected {
-            None => (0..BUILT_IN.len()).collect(),
+            None => (0..DEFAULT_BUILT_IN).collect(),
             Some(names) => names
                 .iter()
                 .enumerate()
@@ -129,6 +136,8 @@ impl OutcomeSet {
             "diverged_time_s" => first_time(EventKind::Diverged),
             "above_ceiling_time_s" => first_time(EventKind::AboveCeiling),
             "high_mach_time_s" => first_time(EventKind::HighMach),
+            "airspeed_not_positive_time_s" => first_time(EventKind::AirspeedNotPositive),
+            "alpha_beyond_validity_time_s" => first_time(EventKind::AlphaBeyondValidity),
             _ => first_time(EventKind::EngineBelowRange),
         });
         let declared = self.declared.iter().enumerate().map(|(k, d)| {

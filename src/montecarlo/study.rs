@@ -76,7 +76,8 @@ impl RunOptions {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SampleRow {
     pub index: u64,
-    /// `flying`, `landed`, `limit_exceeded`, `diverged` (flown) or `invalid`, `trim_failed`.
+    /// `flying`, `landed`, `limit_exceeded`, `diverged`, `above_ceiling`,
+    /// `airspeed_not_positive` (flown) or `invalid`, `trim_failed`.
     pub status: String,
     pub inputs: Vec<f64>,
     pub outcomes: Vec<f64>,
@@ -142,7 +143,7 @@ impl Study {
         if scene.file.fleet.len() != 1 {
             return Err(error(&KeyPath::root().key("fleet"), format!("a study has exactly one [[fleet]] group (the nominal flight); this scene has {}", scene.file.fleet.len())));
         }
-        check_section(&section).map_err(|(key, message)| error(&root.key(&key), message))?;
+        check_section(&section, scene.file.simulation.dt_s).map_err(|(key, message)| error(&root.key(&key), message))?;
         let group = scene.file.fleet[0].clone();
         let aircraft_name = group.aircraft.clone().unwrap_or_else(|| scene.aircraft.keys().next().cloned().unwrap_or_default());
         let mut dispersions = Vec::new();
@@ -417,13 +418,18 @@ pub fn status_name(status: FlightStatus) -> &'static str {
         FlightStatus::Landed => "landed",
         FlightStatus::LimitExceeded => "limit_exceeded",
         FlightStatus::Diverged => "diverged",
+        FlightStatus::AboveCeiling => "above_ceiling",
+        FlightStatus::AirspeedNotPositive => "airspeed_not_positive",
     }
 }
 
 /// Every status a row may have, in summary order.
-pub const STATUSES: [&str; 6] = ["flying", "landed", "limit_exceeded", "diverged", "invalid", "trim_failed"];
+pub const STATUSES: [&str; 8] =
+    ["flying", "landed", "limit_exceeded", "diverged", "above_ceiling", "airspeed_not_positive", "invalid", "trim_failed"];
 
-fn check_section(section: &MonteCarloSection) -> Result<(), (String, String)> {
+/// The section's own rules, and those the recorder applies to its watch list (rates in whole
+/// steps of `dt_s`, each sample once), so that `check` rejects what a run would.
+fn check_section(section: &MonteCarloSection, dt_s: f64) -> Result<(), (String, String)> {
     if !(1..=MAX_SAMPLES).contains(&section.samples) {
         return Err(("samples".into(), format!("= {} is outside the allowed range [1, {MAX_SAMPLES}]", section.samples)));
     }
@@ -435,8 +441,16 @@ fn check_section(section: &MonteCarloSection) -> Result<(), (String, String)> {
             return Err((key.into(), format!("= {rate} must be a positive rate, Hz")));
         }
     }
+    if validate::steps_per_sample(section.watch_rate_hz, dt_s).is_none() {
+        let steps = 1.0 / (section.watch_rate_hz * dt_s);
+        let message = format!("{} Hz is not a whole number of dt_s = {dt_s} s steps (1/rate/dt_s = {steps:.4})", section.watch_rate_hz);
+        return Err(("watch_rate_hz".into(), message));
+    }
     if let Some(&bad) = section.watch.iter().find(|&&s| s >= section.samples) {
         return Err(("watch".into(), format!("sample {bad} does not exist (samples 0..{})", section.samples)));
+    }
+    if let Some((index, &twice)) = section.watch.iter().enumerate().find(|(index, sample)| section.watch[..*index].contains(sample)) {
+        return Err(("watch".into(), format!("sample {twice} is listed twice (watch[{index}])")));
     }
     Ok(())
 }

@@ -135,7 +135,8 @@ pub struct FleetState {
     /// Fuel flow of all engines, kg/s.
     #[prost(float, repeated, tag = 18)]
     pub fuel_flow_kgps: Vec<f32>,
-    /// Flight status: 0 flying, 1 landed (ground contact), 2 limit exceeded, 3 diverged.
+    /// Flight status: 0 flying, 1 landed (ground contact), 2 limit exceeded (Mach ≥ 1),
+    /// 3 diverged, 4 above the ceiling (H > 20 km), 5 airspeed not positive (V ≤ 0).
     #[prost(uint32, repeated, tag = 19)]
     pub status: Vec<u32>,
 }
@@ -213,10 +214,12 @@ pub struct AircraftState {
     pub step_index: u64,
     #[prost(uint32, tag = 3)]
     pub id: u32,
-    /// 0 flying, 1 landed, 2 limit exceeded, 3 diverged.
+    /// 0 flying, 1 landed, 2 limit exceeded, 3 diverged, 4 above ceiling, 5 airspeed not
+    /// positive.
     #[prost(uint32, tag = 4)]
     pub status: u32,
-    /// Validity warnings seen so far: bit 0 above ceiling, 1 high Mach, 2 engine below range.
+    /// Validity warnings seen so far: bit 1 high Mach, 2 engine below range, 3 |α| beyond
+    /// validity (bit 0, once above ceiling, is unused: that now stops the aircraft).
     #[prost(uint32, tag = 5)]
     pub warnings: u32,
     // x = [V, γ1, γ2, γ3, p, q, α, e, n, h, ω]
@@ -386,8 +389,9 @@ pub struct Event {
     pub time_s: f64,
     #[prost(uint32, tag = 2)]
     pub id: u32,
-    /// snake_case kind: ground_contact, limit_exceeded, diverged, above_ceiling, high_mach,
-    /// engine_below_range.
+    /// snake_case kind: ground_contact, limit_exceeded, diverged, above_ceiling,
+    /// airspeed_not_positive (these stop the aircraft), high_mach, engine_below_range,
+    /// alpha_beyond_validity (warnings).
     #[prost(string, tag = 3)]
     pub kind: String,
     /// True when the aircraft stopped (frozen) because of it; false for warnings.

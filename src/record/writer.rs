@@ -366,7 +366,7 @@ fn event_message(event: &FleetEvent) -> Event {
         time_s: event.time_s,
         id: event.aircraft.0,
         kind: event.kind.name().to_string(),
-        stops_aircraft: stops_aircraft(event.kind),
+        stops_aircraft: event.kind.stops_aircraft(),
         east_m: event.state.east_m,
         north_m: event.state.north_m,
         altitude_m: event.state.altitude_m,
@@ -374,15 +374,10 @@ fn event_message(event: &FleetEvent) -> Event {
     }
 }
 
-/// True for the events that freeze the aircraft.
-pub fn stops_aircraft(kind: EventKind) -> bool {
-    matches!(kind, EventKind::GroundContact | EventKind::LimitExceeded | EventKind::Diverged)
-}
-
 fn event_level(kind: EventKind) -> Level {
     match kind {
         EventKind::Diverged => Level::Error,
-        EventKind::GroundContact | EventKind::LimitExceeded => Level::Warning,
+        EventKind::GroundContact | EventKind::LimitExceeded | EventKind::AboveCeiling | EventKind::AirspeedNotPositive => Level::Warning,
         _ => Level::Info,
     }
 }

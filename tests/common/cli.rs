@@ -4,9 +4,11 @@ use std::ffi::OsStr;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-/// Runs `skyfleet ARGS` and returns what it did.
+/// Runs `skyfleet ARGS` and returns what it did. `SKYFLEET_TEST_BINARY` names another
+/// binary to run instead (an older build, to see a new test fail before its fix).
 pub fn skyfleet<S: AsRef<OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_skyfleet")).args(args).output().expect("skyfleet runs")
+    let binary = std::env::var_os("SKYFLEET_TEST_BINARY").unwrap_or_else(|| env!("CARGO_BIN_EXE_skyfleet").into());
+    Command::new(binary).args(args).output().expect("skyfleet runs")
 }
 
 /// Runs `skyfleet ARGS`, which must succeed; returns its stdout.

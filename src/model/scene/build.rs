@@ -63,6 +63,7 @@ impl Scene {
             let at = KeyPath::root().key("fleet").index(index);
             let model_name = group.aircraft.clone().unwrap_or_else(|| models.keys().next().cloned().unwrap_or_default());
             let model = models[&model_name];
+            deflection_limits(&model, &group.initial, &at.key("initial")).map_err(|(key, message)| self.error_at(&key, message))?;
             let (state, controls) = initial_condition(&model, &group.initial).map_err(|m| self.error_at(&at.key("initial"), format!("{at}.initial: {m}")))?;
             let states = positions(group, &state, self.file.simulation.seed, index);
             let plan = plan(group, controls);
@@ -139,6 +140,33 @@ pub fn initial_condition(model: &FlightModel, initial: &Initial) -> Result<(Stat
     };
     let controls = Controls { fuel_demand, tail_rad: initial.tail_deg.unwrap_or_default().to_radians(), aileron_rad: 0.0, flap_rad };
     Ok((state, controls))
+}
+
+/// Checks the initial tail and flap deflections against the aircraft's limits (which the
+/// aerodynamics would otherwise clamp to silently, `aero::limited`): the key and message of
+/// the first outside them.
+fn deflection_limits(model: &FlightModel, initial: &Initial, at: &KeyPath) -> Result<(), (KeyPath, String)> {
+    let tail_deg = model.aero.tail_max_deflection_rad.to_degrees();
+    let flap_deg = model.aero.flap.max_deflection_rad.to_degrees();
+    let surfaces = [
+        ("tail_deg", initial.tail_deg, -tail_deg, tail_deg, "tail_max_deflection_rad"),
+        ("flap_deg", Some(initial.flap_deg), 0.0, flap_deg, "flap.max_deflection_rad"),
+    ];
+    for (key, value, low, high, limit_key) in surfaces {
+        let Some(value) = value else { continue };
+        // 1e-9° of slack: a limit stored in radians need not convert to the degrees written.
+        if !(low - 1e-9..=high + 1e-9).contains(&value) {
+            let at = at.key(key);
+            let (low, high) = (rounded(low), rounded(high));
+            return Err((at.clone(), format!("{at} = {value} is outside the aircraft's deflection limits [{low}, {high}] deg (its {limit_key})")));
+        }
+    }
+    Ok(())
+}
+
+/// A limit in degrees for a message: 4 decimals, trailing zeros dropped.
+fn rounded(degrees: f64) -> f64 {
+    (degrees * 1e4).round() / 1e4
 }
 
 /// The steady glide at flight idle (f = 0.135, ω = 0.325): Newton on α, δ_T and γ2 with

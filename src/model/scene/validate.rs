@@ -8,6 +8,7 @@ use super::format::*;
 use crate::pilot::{ControlChannel, Shape};
 use crate::AircraftDefinition;
 use crate::aircraft::Range;
+use crate::trim::MAX_TRIM_MACH;
 
 pub type Invalid = (KeyPath, String);
 
@@ -122,6 +123,10 @@ fn untrimmed(initial: &Initial, at: &KeyPath) -> Result<(), Invalid> {
         return Err(invalid(&at.key("idle_glide"), "needs trim = true and no flight_path_deg (the glide solves γ2)"));
     }
     if initial.trim {
+        if let Some(mach) = initial.mach.filter(|mach| *mach > MAX_TRIM_MACH) {
+            let at = at.key("mach");
+            return Err((at.clone(), format!("{at} = {mach} is beyond the trim limit {MAX_TRIM_MACH} (the model is valid to about Mach 0.9): lower it or set trim = false")));
+        }
         if let Some((key, _)) = explicit.iter().chain([("engine_speed", initial.engine_speed)].iter()).find(|(_, v)| v.is_some()) {
             return Err(invalid(&at.key(key), "is set by the trim; remove it or set trim = false"));
         }

@@ -7,6 +7,10 @@
 //! eq 1.26 at ω = 0.7444 (thrust is smooth in ω). The pitch rate q is solved, not assumed:
 //! in a level turn it converges to g sinφ tanφ/V (SPEC_NOTES §8-I4).
 //!
+//! Under `bank_kinematics = "exact"` a climbing or descending turn also needs a roll rate
+//! (and the aileron that holds it against the roll damping) to keep its bank: see
+//! [`hold_bank_exactly`].
+//!
 //! The tail travel is widened during the solve (the model clamps δ_T, which would make the
 //! Jacobian singular at the stop) and the solution is then checked against the aircraft's
 //! real limit, so "the tail cannot balance" is reported with the deflection it would need.
@@ -17,6 +21,7 @@ use super::{
     TrimError, TrimPoint, TrimRequest, check_aero_limits, check_thrust, flight_condition, least_thrust_speed,
     trim_point,
 };
+use crate::aircraft::BankKinematics;
 use crate::propulsion;
 use crate::{Controls, FlightModel, State, environment};
 
@@ -192,5 +197,66 @@ pub fn trim(model: &FlightModel, request: &TrimRequest) -> Result<TrimPoint, Tri
     let z = result.unknowns;
     check_aero_limits(model, z[0], z[1])?;
     check_thrust(&wide, &problem.state(&z), &problem.controls(&z))?;
-    Ok(trim_point(model, problem.state(&z), problem.controls(&z), result.iterations))
+    if !needs_roll_rate(model, &problem) {
+        return Ok(trim_point(model, problem.state(&z), problem.controls(&z), result.iterations));
+    }
+    let (state, controls, iterations) = hold_bank_exactly(model, &problem, z, omega_min)?;
+    check_aero_limits(model, state.alpha_rad, controls.tail_rad)?;
+    check_aileron(model, controls.aileron_rad)?;
+    check_thrust(&wide, &state, &controls)?;
+    Ok(trim_point(model, state, controls, result.iterations + iterations))
+}
+
+/// Unknowns of the exact-bank trim: (α, δ_T, ω, q, p, δ_A).
+const EXACT_UNKNOWNS: usize = 6;
+
+/// True when the bank of the trim is held only with a roll rate: `bank_kinematics =
+/// "exact"` (SPEC_NOTES §0 #10, γ̇1 = p + γ̇3 sin γ2) in a climbing or descending turn.
+fn needs_roll_rate(model: &FlightModel, problem: &Problem) -> bool {
+    model.motion.bank_kinematics == BankKinematics::Exact && problem.bank_rad != 0.0 && problem.flight_path_rad != 0.0
+}
+
+/// The equilibrium under exact bank kinematics: γ̇1 = p + γ̇3 sin γ2 = 0 needs the roll rate
+/// p = −γ̇3 sin γ2, and p meets the wing's roll damping (eq 1.63, C_K = −a p′ I2), which the
+/// ailerons balance (eq 1.72) so that ṗ = K/J1 = 0. Newton on (α, δ_T, ω, q, p, δ_A) with
+/// residuals (V̇, γ̇2, q̇, α̇, γ̇1, ṗ), from the p = 0 solution `z`.
+fn hold_bank_exactly(model: &FlightModel, problem: &Problem, z: [f64; UNKNOWNS], omega_min: f64) -> Result<(State, Controls, usize), TrimError> {
+    let mut wide = *model;
+    wide.aero.tail_max_deflection_rad = f64::INFINITY;
+    wide.aero.aileron.max_deflection_rad = f64::INFINITY;
+    let state = |y: &[f64; EXACT_UNKNOWNS]| State { roll_rate_radps: y[4], ..problem.state(&[y[0], y[1], y[2], y[3]]) };
+    let controls = |y: &[f64; EXACT_UNKNOWNS]| Controls { aileron_rad: y[5], ..problem.controls(&[y[0], y[1], y[2], y[3]]) };
+    let residuals = |y: &[f64; EXACT_UNKNOWNS]| {
+        let d = wide.derivative(&state(y), &controls(y));
+        [d.airspeed_mps, d.flight_path_rad, d.pitch_rate_radps, d.alpha_rad, d.bank_rad, d.roll_rate_radps]
+    };
+    let heading_rate = wide.derivative(&problem.state(&z), &problem.controls(&z)).heading_rad;
+    let start = [z[0], z[1], z[2], z[3], -heading_rate * problem.flight_path_rad.sin(), 0.0];
+    let four = settings(omega_min);
+    let widen = |four: [f64; UNKNOWNS], p: f64, aileron: f64| [four[0], four[1], four[2], four[3], p, aileron];
+    let settings = NewtonSettings {
+        difference_steps: widen(four.difference_steps, 1e-8, 1e-7),
+        max_steps: widen(four.max_steps, 0.05, 0.1),
+        lower_bounds: widen(four.lower_bounds, -PITCH_RATE_BOUND_RADPS, -TAIL_BOUND_RAD),
+        upper_bounds: widen(four.upper_bounds, PITCH_RATE_BOUND_RADPS, TAIL_BOUND_RAD),
+        residual_tolerance: four.residual_tolerance,
+        max_iterations: four.max_iterations,
+    };
+    let result = newton::solve(residuals, start, &settings);
+    let converged = result.stop == NewtonStop::Converged
+        || (result.stop == NewtonStop::Stalled && result.residual_norm <= 100.0 * TRIM_RESIDUAL_TOLERANCE);
+    if !converged {
+        let detail = format!("{:?} holding the bank with exact kinematics, p {:.6} rad/s, aileron {:.6} rad", result.stop, result.unknowns[4], result.unknowns[5]);
+        return Err(TrimError::NotConverged { iterations: result.iterations, residual_norm: result.residual_norm, detail });
+    }
+    Ok((state(&result.unknowns), controls(&result.unknowns), result.iterations))
+}
+
+/// The ailerons' deflection holding the roll rate must lie within their travel.
+fn check_aileron(model: &FlightModel, aileron_rad: f64) -> Result<(), TrimError> {
+    let limit_rad = model.aero.aileron.max_deflection_rad;
+    if aileron_rad.abs() > limit_rad {
+        return Err(TrimError::AileronCannotHold { aileron_rad, limit_rad });
+    }
+    Ok(())
 }

@@ -26,7 +26,7 @@ use crate::{Controls, FlightModel, State};
 
 /// Largest |α| accepted at trim, rad. The model has no stall (SPEC_NOTES §2.5: valid for
 /// |α| ≲ 10°); 0.3 rad = 17° is the outer edge of plausibility.
-pub const MAX_TRIM_ALPHA_RAD: f64 = 0.3;
+pub const MAX_TRIM_ALPHA_RAD: f64 = crate::validity::MAX_ALPHA_RAD;
 /// Largest trim Mach number (SPEC_NOTES §3: the model is valid to about M 0.9; eq 1.41 and
 /// 1.78 break at M = 1).
 pub const MAX_TRIM_MACH: f64 = 0.9;
@@ -101,6 +101,12 @@ pub enum TrimError {
          beyond the tail's travel of ±{limit_rad:.6} rad"
     )]
     TailCannotBalance { tail_rad: f64, limit_rad: f64 },
+    /// The ailerons cannot hold the roll rate an exactly kinematic climbing turn needs.
+    #[error(
+        "no equilibrium: aileron {aileron_rad:.6} rad needed to hold the roll rate that keeps the \
+         bank (exact bank kinematics), beyond the ailerons' travel of ±{limit_rad:.6} rad"
+    )]
+    AileronCannotHold { aileron_rad: f64, limit_rad: f64 },
     /// Even full fuel flow cannot supply the thrust needed.
     #[error(
         "no equilibrium: thrust insufficient, {thrust_needed_n:.1} N needed but the engines give \
