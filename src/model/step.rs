@@ -12,12 +12,10 @@ use crate::maths::{F64s, Real};
 use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
 use crate::environment::{self, AltitudeTerms, MAX_GEOPOTENTIAL_M};
 use crate::propulsion::IDLE_SPEED;
+use crate::validity::{self, DomainExit, MAX_ALPHA_RAD};
 use crate::{Controls, FlightModel, PreparedControls, State, StateTerms};
 
-/// Mach number above which the model's accuracy is questionable (chapter targets 0.85).
-pub const MACH_WARNING: f64 = 0.85;
-/// Mach number at which the model stops being defined (eqs 1.41, 1.78): a hard limit.
-pub const MACH_LIMIT: f64 = 1.0;
+pub use crate::validity::{MACH_LIMIT, MACH_WARNING};
 
 /// Where an aircraft is in its life. Only `Flying` aircraft are stepped.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
@@ -32,18 +30,38 @@ pub enum FlightStatus {
     LimitExceeded = 2,
     /// The state became non-finite: frozen at the last finite state.
     Diverged = 3,
+    /// Geopotential altitude above 20 km, where the ISA of eq 1.10 is undefined (SPEC_NOTES
+    /// §2.2): frozen at the last state below the ceiling, at the interpolated crossing time.
+    AboveCeiling = 4,
+    /// V ≤ 0, where eqs 1.7 and 1.63 divide by V: frozen at the last state with V > 0, at
+    /// the interpolated time V reached 0.
+    AirspeedNotPositive = 5,
+}
+
+impl FlightStatus {
+    /// The status of an aircraft that left the model's domain at `exit`.
+    fn of_exit(exit: DomainExit) -> FlightStatus {
+        match exit {
+            DomainExit::AboveCeiling => FlightStatus::AboveCeiling,
+            DomainExit::AirspeedNotPositive => FlightStatus::AirspeedNotPositive,
+        }
+    }
 }
 
 /// Validity warnings, set once when first seen (bits of [`Health::warnings`]).
+/// Bit 0 is no longer used: above the ceiling now stops the aircraft
+/// ([`FlightStatus::AboveCeiling`]).
 pub mod warning {
-    /// Geopotential altitude above 20 km (ISA model undefined, eq 1.10).
-    pub const ABOVE_CEILING: u8 = 1 << 0;
     /// Mach above 0.85.
     pub const HIGH_MACH: u8 = 1 << 1;
     /// Engine speed ω below flight idle 0.325 (engine model invalid).
     pub const ENGINE_BELOW_RANGE: u8 = 1 << 2;
+    /// |α| above 0.3 rad, the plausible range of the linear lift (the bound trim uses).
+    pub const ALPHA_BEYOND_VALIDITY: u8 = 1 << 3;
+    /// Every warning bit, in the order the event log reports them.
+    pub const EACH: [u8; 3] = [HIGH_MACH, ENGINE_BELOW_RANGE, ALPHA_BEYOND_VALIDITY];
     /// Every warning bit.
-    pub const ALL: u8 = ABOVE_CEILING | HIGH_MACH | ENGINE_BELOW_RANGE;
+    pub const ALL: u8 = HIGH_MACH | ENGINE_BELOW_RANGE | ALPHA_BEYOND_VALIDITY;
 }
 
 /// Status and validity record of one aircraft.
@@ -211,8 +229,9 @@ fn advance_batch(model: &FlightModel<F64s>, integrator: Integrator, dt_s: f64, t
 }
 
 /// Where [`finish`] would accept the state and flag nothing: finite in every recorded type,
-/// below the ceiling and the Mach warning, above the ground, the engine in its range. The
-/// checks of a batch in lanes; only the other lanes go through [`finish`] one by one.
+/// inside the model's domain ([`validity`]: V > 0, below the ceiling) and its accuracy marks
+/// (Mach ≤ 0.85, |α| ≤ 0.3 rad, the engine in its range), above the ground. The checks of a
+/// batch in lanes; only the other lanes go through [`finish`] one by one.
 #[inline(always)]
 pub fn quiet<R: Real>(next: &State<R>) -> R::Mask {
     let float32_max = R::splat(f64::from(f32::MAX));
@@ -223,7 +242,9 @@ pub fn quiet<R: Real>(next: &State<R>) -> R::Mask {
     let geopotential_m = environment::geopotential_from_geometric_m(next.altitude_m);
     let mach = next.airspeed_mps / speed_of_sound_at(geopotential_m);
     recordable.expect("a state has components")
+        & R::splat(0.0).lt(next.airspeed_mps)
         & mach.le(R::splat(MACH_WARNING))
+        & next.alpha_rad.abs().le(R::splat(MAX_ALPHA_RAD))
         & R::splat(0.0).lt(next.altitude_m)
         & geopotential_m.le(R::splat(MAX_GEOPOTENTIAL_M))
         & R::splat(IDLE_SPEED - 1e-9).le(next.engine_speed)
@@ -265,8 +286,9 @@ impl integrator::Rates<F64s> for BatchRates<'_> {
 }
 
 /// Accepts `next` as the aircraft's state after the step, or stops it: diverged (not finite
-/// in every recorded type: [`State::is_recordable`]),
-/// limit exceeded (Mach ≥ 1) or landed (interpolated to h = 0). Records new warnings.
+/// in every recorded type: [`State::is_recordable`]), limit exceeded (Mach ≥ 1), out of the
+/// model's domain ([`validity::domain_exit`]: V ≤ 0 or above the ceiling) or landed
+/// (interpolated to h = 0), whichever boundary the step crosses first. Records new warnings.
 #[inline(always)]
 fn finish(next: &State, state: &mut State, health: &mut Health, dt_s: f64, time_s: f64) -> StepChange {
     let end_time_s = time_s + dt_s;
@@ -280,15 +302,19 @@ fn finish(next: &State, state: &mut State, health: &mut Health, dt_s: f64, time_
         *state = *next;
         return stop(health, FlightStatus::LimitExceeded, end_time_s);
     }
-    if next.altitude_m <= 0.0 {
-        let fraction = state.altitude_m / (state.altitude_m - next.altitude_m);
-        let contact_fraction = if fraction.is_finite() { fraction.clamp(0.0, 1.0) } else { 1.0 };
+    let ground = (next.altitude_m <= 0.0).then(|| validity::crossing_fraction(state.altitude_m, next.altitude_m, 0.0));
+    if let Some((exit, fraction)) = validity::domain_exit(state, next, geopotential_m)
+        && ground.is_none_or(|contact| fraction < contact)
+    {
+        return stop(health, FlightStatus::of_exit(exit), time_s + fraction * dt_s);
+    }
+    if let Some(contact_fraction) = ground {
         *state = interpolate(state, next, contact_fraction);
         state.altitude_m = 0.0;
         return stop(health, FlightStatus::Landed, time_s + contact_fraction * dt_s);
     }
     *state = *next;
-    let warnings = warnings_of(state, geopotential_m, mach);
+    let warnings = warnings_of(state, mach);
     change.new_warnings = warnings & !health.warnings;
     health.warnings |= warnings;
     change
@@ -308,18 +334,18 @@ fn speed_of_sound_at<R: Real>(geopotential_m: R) -> R {
     environment::speed_of_sound_mps(environment::temperature_k(geopotential_m))
 }
 
-/// Warning bits that apply to a state at geopotential altitude H and Mach M.
+/// Warning bits that apply to a state at Mach M ([`validity`]'s accuracy marks).
 #[inline]
-pub fn warnings_of(state: &State, geopotential_m: f64, mach: f64) -> u8 {
+pub fn warnings_of(state: &State, mach: f64) -> u8 {
     let mut bits = 0;
-    if geopotential_m > MAX_GEOPOTENTIAL_M {
-        bits |= warning::ABOVE_CEILING;
-    }
-    if mach > MACH_WARNING {
+    if validity::mach_beyond_accuracy(mach) {
         bits |= warning::HIGH_MACH;
     }
-    if state.engine_speed < IDLE_SPEED - 1e-9 {
+    if validity::engine_below_range(state.engine_speed) {
         bits |= warning::ENGINE_BELOW_RANGE;
+    }
+    if validity::alpha_beyond_validity(state.alpha_rad) {
+        bits |= warning::ALPHA_BEYOND_VALIDITY;
     }
     bits
 }
@@ -344,6 +370,7 @@ mod tests {
             .map(|index| {
                 let mut x = State {
                     airspeed_mps: random.random_range(-10.0..400.0),
+                    alpha_rad: random.random_range(-0.4..0.4),
                     flight_path_rad: random.random_range(-0.5..0.5),
                     altitude_m: random.random_range(-50.0..25_000.0),
                     engine_speed: random.random_range(0.2..1.1),
