@@ -37,6 +37,7 @@ pub mod recover;
 pub mod scene_recording;
 pub mod schema;
 pub mod snapshot;
+pub mod wire;
 pub mod writer;
 
 use std::collections::BTreeMap;

@@ -9,7 +9,7 @@ use std::sync::mpsc::{Receiver, SyncSender};
 
 use foxglove::Encode;
 use foxglove::messages::{
-    Color, FrameTransform, LocationFix, Log, Pose, PosesInFrame, Quaternion, Timestamp, Vector3, log::Level,
+    Color, FrameTransform, LocationFix, Log, PosesInFrame, Quaternion, Timestamp, Vector3, log::Level,
 };
 use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions};
@@ -17,7 +17,7 @@ use mcap::{Compression, WriteOptions};
 use super::geo::{GeoOrigin, attitude_enu, velocity_enu_mps};
 use super::schema::{AircraftState, Event, FleetState, SkyfleetMessage};
 use super::snapshot::{Frame, WatchSample};
-use super::{RecordError, RecordingConfig, topics};
+use super::{RecordError, RecordingConfig, topics, wire};
 use crate::systems::{EventKind, FleetEvent};
 
 /// Target uncompressed chunk size (chunks also close at every flush).
@@ -83,7 +83,6 @@ pub(crate) struct RecordWriter {
     channels: Channels,
     start_epoch_ns: u64,
     origin: GeoOrigin,
-    poses: PosesInFrame,
 }
 
 /// Opens the MCAP writer on `file`: header, the metadata record and the attachments (before
@@ -127,7 +126,6 @@ pub(crate) fn open(
         channels,
         start_epoch_ns: config.start_epoch_ns,
         origin,
-        poses: PosesInFrame { frame_id: topics::LOCAL_FRAME.to_string(), ..Default::default() },
     })
 }
 
@@ -252,9 +250,12 @@ impl RecordWriter {
     }
 
     fn write_fleet(&mut self, fleet: &FleetState, log_time_ns: u64) -> Result<(), RecordError> {
-        self.sink.write(self.channels.fleet_state, log_time_ns, fleet)?;
-        fill_poses(&mut self.poses, fleet, timestamp(log_time_ns));
-        self.sink.write(self.channels.fleet_poses, log_time_ns, &self.poses)?;
+        self.sink.write_with(self.channels.fleet_state, log_time_ns, |buffer| wire::put_fleet_state(buffer, fleet))?;
+        let stamp = timestamp(log_time_ns);
+        let stamp = (stamp.sec(), stamp.nsec());
+        self.sink.write_with(self.channels.fleet_poses, log_time_ns, |buffer| {
+            wire::put_fleet_poses(buffer, fleet, stamp, topics::LOCAL_FRAME)
+        })?;
         self.sink.totals.fleet_samples += 1;
         self.sink.totals.aircraft_samples += fleet.len() as u64;
         Ok(())
@@ -303,6 +304,18 @@ impl Sink {
     fn write<M: prost::Message>(&mut self, channel: u16, log_time_ns: u64, message: &M) -> Result<(), RecordError> {
         self.buffer.clear();
         message.encode(&mut self.buffer).map_err(|e| RecordError::Config(format!("protobuf encoding: {e}")))?;
+        self.write_buffer(channel, log_time_ns)
+    }
+
+    /// Writes the message that `encode` appends to the (cleared) reused buffer on `channel`.
+    fn write_with(&mut self, channel: u16, log_time_ns: u64, encode: impl FnOnce(&mut Vec<u8>)) -> Result<(), RecordError> {
+        self.buffer.clear();
+        encode(&mut self.buffer);
+        self.write_buffer(channel, log_time_ns)
+    }
+
+    /// Writes the encoded message in the buffer on `channel`.
+    fn write_buffer(&mut self, channel: u16, log_time_ns: u64) -> Result<(), RecordError> {
         let sequence = &mut self.sequences[channel as usize];
         let header = MessageHeader { channel_id: channel, sequence: *sequence, log_time: log_time_ns, publish_time: log_time_ns };
         *sequence = sequence.wrapping_add(1);
@@ -325,19 +338,6 @@ impl Sink {
 fn timestamp(log_time_ns: u64) -> Timestamp {
     let sec = u32::try_from(log_time_ns / 1_000_000_000).unwrap_or(u32::MAX);
     Timestamp::new_checked(sec, (log_time_ns % 1_000_000_000) as u32).unwrap_or(Timestamp::MAX)
-}
-
-/// One pose per aircraft in the local ENU frame (reuses the pose vector).
-fn fill_poses(poses: &mut PosesInFrame, fleet: &FleetState, stamp: Timestamp) {
-    poses.timestamp = Some(stamp);
-    poses.poses.resize(fleet.len(), Pose::default());
-    for (i, pose) in poses.poses.iter_mut().enumerate() {
-        let at = |column: &Vec<f32>| f64::from(column[i]);
-        let position = Vector3 { x: at(&fleet.east_m), y: at(&fleet.north_m), z: at(&fleet.altitude_m) };
-        let [x, y, z, w] = attitude_enu(at(&fleet.heading_rad), at(&fleet.flight_path_rad), at(&fleet.bank_rad), at(&fleet.alpha_rad));
-        pose.position = Some(position);
-        pose.orientation = Some(Quaternion { x, y, z, w });
-    }
 }
 
 /// The aircraft's position on the map (latitude/longitude about the scene origin, WGS-84
