@@ -39,6 +39,7 @@ pub mod scene_recording;
 pub mod schema;
 pub mod snapshot;
 pub mod stream;
+pub mod wire;
 pub mod writer;
 
 use std::collections::BTreeMap;

@@ -9,7 +9,7 @@ use std::sync::mpsc::{Receiver, SyncSender};
 
 use foxglove::Encode;
 use foxglove::messages::{
-    Color, FrameTransform, LocationFix, Log, Pose, PosesInFrame, Quaternion, Timestamp, Vector3, log::Level,
+    Color, FrameTransform, LocationFix, Log, PosesInFrame, Quaternion, Timestamp, Vector3, log::Level,
 };
 use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions};
@@ -17,7 +17,7 @@ use mcap::{Compression, WriteOptions};
 use super::geo::{GeoOrigin, attitude_enu, velocity_enu_mps};
 use super::schema::{AircraftState, Event, FleetState, SkyfleetMessage};
 use super::snapshot::{Frame, WatchSample};
-use super::{RecordError, RecordingConfig, topics};
+use super::{RecordError, RecordingConfig, topics, wire};
 use crate::systems::{EventKind, FleetEvent};
 
 /// Target uncompressed chunk size (chunks also close at every flush).
@@ -85,7 +85,6 @@ pub(crate) struct RecordWriter {
     channels: Channels,
     start_epoch_ns: u64,
     origin: GeoOrigin,
-    poses: PosesInFrame,
 }
 
 /// Opens the MCAP writer on `file`: header, the metadata record and the attachments (before
@@ -129,7 +128,6 @@ pub(crate) fn open(
         channels,
         start_epoch_ns: config.start_epoch_ns,
         origin,
-        poses: PosesInFrame { frame_id: topics::LOCAL_FRAME.to_string(), ..Default::default() },
     })
 }
 
@@ -282,9 +280,12 @@ impl RecordWriter {
     }
 
     fn write_fleet(&mut self, fleet: &FleetState, log_time_ns: u64) -> Result<(), RecordError> {
-        self.sink.write(self.channels.fleet_state, log_time_ns, log_time_ns, fleet)?;
-        fill_poses(&mut self.poses, fleet, timestamp(log_time_ns));
-        self.sink.write(self.channels.fleet_poses, log_time_ns, log_time_ns, &self.poses)?;
+        self.sink.write_with(self.channels.fleet_state, log_time_ns, log_time_ns, |buffer| wire::put_fleet_state(buffer, fleet))?;
+        let stamp = timestamp(log_time_ns);
+        let stamp = (stamp.sec(), stamp.nsec());
+        self.sink.write_with(self.channels.fleet_poses, log_time_ns, log_time_ns, |buffer| {
+            wire::put_fleet_poses(buffer, fleet, stamp, topics::LOCAL_FRAME)
+        })?;
         self.sink.totals.fleet_samples += 1;
         self.sink.totals.aircraft_samples += fleet.len() as u64;
         Ok(())
@@ -339,6 +340,16 @@ impl Sink {
         written
     }
 
+    /// Writes the message that `encode` appends to the (cleared) reused buffer on `channel`.
+    fn write_with(&mut self, channel: u16, log_time_ns: u64, publish_time_ns: u64, encode: impl FnOnce(&mut Vec<u8>)) -> Result<(), RecordError> {
+        let mut buffer = std::mem::take(&mut self.buffer);
+        buffer.clear();
+        encode(&mut buffer);
+        let written = self.write_bytes(channel, log_time_ns, publish_time_ns, &buffer);
+        self.buffer = buffer;
+        written
+    }
+
     /// Writes encoded bytes on `channel` with its next sequence number.
     fn write_bytes(&mut self, channel: u16, log_time_ns: u64, publish_time_ns: u64, data: &[u8]) -> Result<(), RecordError> {
         let sequence = self.sequences.get_mut(channel as usize).ok_or_else(|| RecordError::Config(format!("no channel {channel}")))?;
@@ -363,19 +374,6 @@ impl Sink {
 fn timestamp(log_time_ns: u64) -> Timestamp {
     let sec = u32::try_from(log_time_ns / 1_000_000_000).unwrap_or(u32::MAX);
     Timestamp::new_checked(sec, (log_time_ns % 1_000_000_000) as u32).unwrap_or(Timestamp::MAX)
-}
-
-/// One pose per aircraft in the local ENU frame (reuses the pose vector).
-fn fill_poses(poses: &mut PosesInFrame, fleet: &FleetState, stamp: Timestamp) {
-    poses.timestamp = Some(stamp);
-    poses.poses.resize(fleet.len(), Pose::default());
-    for (i, pose) in poses.poses.iter_mut().enumerate() {
-        let at = |column: &Vec<f32>| f64::from(column[i]);
-        let position = Vector3 { x: at(&fleet.east_m), y: at(&fleet.north_m), z: at(&fleet.altitude_m) };
-        let [x, y, z, w] = attitude_enu(at(&fleet.heading_rad), at(&fleet.flight_path_rad), at(&fleet.bank_rad), at(&fleet.alpha_rad));
-        pose.position = Some(position);
-        pose.orientation = Some(Quaternion { x, y, z, w });
-    }
 }
 
 /// The aircraft's position on the map (latitude/longitude about the scene origin, WGS-84
