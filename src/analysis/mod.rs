@@ -5,9 +5,13 @@
 //! - [`trim`]: a flight condition, its trim and the trim's named results (`trim --json`).
 //! - [`linearize`]: the named matrices and modes about a trim (`linearize --json`).
 //! - [`atmosphere`]: the ISA and airspeed table at altitudes (and Mach numbers).
+//! - [`expectations`]: a scene's `[[expect]]` entries measured on a run, judged.
+//! - [`measure`]: period, damping ratio, time constant, crossing times of a sampled signal.
 
 pub mod atmosphere;
+pub mod expectations;
 pub mod linearize;
+pub mod measure;
 pub mod trim;
 
 /// Why a computation gave no answer; the CLI maps the kinds to exit codes 2 and 3.
