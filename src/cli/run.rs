@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::{CliError, outputs};
+use crate::analysis::expectations::{self, Measured, StateSamples};
 use crate::montecarlo::Study;
 use crate::record::{self, RecordingConfig, RecordingHandle, interrupt::InterruptFlag, scene_recording};
 use crate::scene::{self, GroupSetup, Scene};
@@ -12,6 +13,8 @@ use crate::systems::{EventKind, Fleet};
 
 /// Exit code of a run ended by SIGINT/SIGTERM (its recording is still complete).
 pub const EXIT_INTERRUPTED: i32 = 130;
+/// Exit code of `run --fail-on-expect` when a measured quantity missed its expected value.
+pub const EXIT_EXPECTATION_MISSED: i32 = 4;
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
@@ -41,6 +44,9 @@ pub struct RunArgs {
     /// Replace an unrecovered `NAME.mcap.part` left by an interrupted run.
     #[arg(long)]
     force: bool,
+    /// Exit with code 4 when a measured `[[expect]]` quantity misses its expected value.
+    #[arg(long)]
+    fail_on_expect: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -83,12 +89,19 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     };
     let interrupt = InterruptFlag::install().map_err(|e| CliError::input(format!("cannot install the signal handler: {e}")))?;
     let mut trace = args.trace.as_ref().map(|_| Trace::new(&scene));
-    let flown = fly(&mut fleet, scene.steps(), &interrupt, args.quiet, trace.as_mut());
+    let mut samples = StateSamples::new(&scene.file.expect);
+    let flown = fly(&mut fleet, scene.steps(), &interrupt, args.quiet, &mut |fleet, step| {
+        samples.sample(fleet);
+        if let Some(trace) = trace.as_mut() {
+            trace.sample(fleet, step);
+        }
+    });
     if let (Some(trace), Some(path)) = (&trace, &args.trace) {
         trace.write(path)?;
     }
     let recorded = finish_recording(recorder)?;
-    let summary = Summary::new(&scene, &mut fleet, &flown, recorded);
+    let measured = expectations::evaluate(&scene.file.expect, &samples, fleet.events(), flown.simulated_s);
+    let summary = Summary::new(&scene, &mut fleet, &flown, recorded, measured);
     summary.print();
     if let Some(path) = &args.report {
         summary.write_report(path, &mut fleet)?;
@@ -96,7 +109,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if flown.interrupted {
         return Err(CliError { message: format!("interrupted at t = {:.3} s; the recording is complete", flown.simulated_s), exit_code: EXIT_INTERRUPTED });
     }
-    Ok(())
+    summary.verdict(args.fail_on_expect)
 }
 
 fn apply_overrides(scene: &mut Scene, args: &RunArgs) -> Result<(), CliError> {
@@ -172,22 +185,19 @@ struct Flown {
     interrupted: bool,
 }
 
-/// Steps the fleet, with a progress bar on a terminal and plain lines otherwise.
-fn fly(fleet: &mut Fleet, steps: u64, interrupt: &InterruptFlag, quiet: bool, mut trace: Option<&mut Trace>) -> Flown {
+/// Steps the fleet, with a progress bar on a terminal and plain lines otherwise; `observe`
+/// sees the fleet before every step and after the last, with the number of steps done.
+fn fly(fleet: &mut Fleet, steps: u64, interrupt: &InterruptFlag, quiet: bool, observe: &mut dyn FnMut(&mut Fleet, u64)) -> Flown {
     let progress = Progress::new(steps, quiet, "");
     let start = Instant::now();
     let mut done = 0;
     while done < steps && !interrupt.is_set() {
-        if let Some(trace) = trace.as_deref_mut() {
-            trace.sample(fleet, done);
-        }
+        observe(fleet, done);
         fleet.step();
         done += 1;
         progress.update(done, fleet.time_s());
     }
-    if let Some(trace) = trace {
-        trace.sample(fleet, done);
-    }
+    observe(fleet, done);
     progress.finish();
     Flown { steps: done, simulated_s: fleet.time_s(), wall_s: start.elapsed().as_secs_f64(), interrupted: done < steps }
 }
@@ -251,11 +261,23 @@ struct Summary {
     wall_s: f64,
     interrupted: bool,
     counts: crate::systems::EventCounts,
+    /// The first [`EVENT_TIMES_SHOWN`] events of each kind: (aircraft, time).
+    event_times: Vec<(EventKind, Vec<(u32, f64)>)>,
     recording: Option<record::RecordingSummary>,
+    measured: Vec<Measured>,
+}
+
+/// Events of one kind whose aircraft and time the summary names.
+const EVENT_TIMES_SHOWN: usize = 5;
+
+/// The first `shown` events of each kind in the log: (aircraft, time).
+fn first_event_times(events: &[crate::systems::FleetEvent], shown: usize) -> Vec<(EventKind, Vec<(u32, f64)>)> {
+    let of = |kind| events.iter().filter(|e| e.kind == kind).take(shown).map(|e| (e.aircraft.0, e.time_s)).collect();
+    EventKind::ALL.iter().map(|&kind| (kind, of(kind))).collect()
 }
 
 impl Summary {
-    fn new(scene: &Scene, fleet: &mut Fleet, flown: &Flown, recording: Option<record::RecordingSummary>) -> Self {
+    fn new(scene: &Scene, fleet: &mut Fleet, flown: &Flown, recording: Option<record::RecordingSummary>, measured: Vec<Measured>) -> Self {
         Summary {
             scene: scene.path.display().to_string(),
             aircraft: fleet.len(),
@@ -263,8 +285,10 @@ impl Summary {
             simulated_s: flown.simulated_s,
             wall_s: flown.wall_s,
             interrupted: flown.interrupted,
-            counts: fleet.event_counts(5),
+            counts: fleet.event_counts(EVENT_TIMES_SHOWN),
+            event_times: first_event_times(fleet.events(), EVENT_TIMES_SHOWN),
             recording,
+            measured,
         }
     }
 
@@ -282,14 +306,22 @@ impl Summary {
             self.aircraft_steps_per_s() / 1e6,
             if self.interrupted { ", interrupted" } else { "" }
         );
-        for (kind, count, first) in &self.counts.counts {
+        for ((kind, count, _), (_, first)) in self.counts.counts.iter().zip(&self.event_times) {
             if *count > 0 {
-                let ids: Vec<String> = first.iter().map(u32::to_string).collect();
-                println!("  {:<20} {count:>8}  (first: {})", kind.name(), ids.join(", "));
+                let times: Vec<String> = first.iter().map(|(id, time_s)| format!("aircraft {id} at {time_s:.2} s")).collect();
+                let more = if *count > first.len() { ", …" } else { "" };
+                println!("  {:<20} {count:>8}  ({}{more})", kind.name(), times.join(", "));
             }
         }
         if self.counts.counts.iter().all(|(_, count, _)| *count == 0) {
             println!("  no events");
+        }
+        if !self.measured.is_empty() {
+            let passed = self.measured.iter().filter(|m| m.passed).count();
+            println!("  measured ({passed} of {} as expected):", self.measured.len());
+            for measured in &self.measured {
+                println!("    {}", measured.line());
+            }
         }
         if let Some(recording) = &self.recording {
             println!(
@@ -327,11 +359,24 @@ impl Summary {
             "interrupted": self.interrupted,
             "event_counts": counts,
             "events": events,
+            "expectations": self.measured,
             "final": aircraft,
             "recording": self.recording.as_ref().map(|r| r.path.display().to_string()),
         });
         let text = serde_json::to_string_pretty(&report).unwrap_or_default();
         std::fs::write(path, text).map_err(|e| CliError::input(format!("cannot write {}: {e}", path.display())))
+    }
+}
+
+impl Summary {
+    /// With `fail`, an error (exit code [`EXIT_EXPECTATION_MISSED`]) naming the missed
+    /// expectations.
+    fn verdict(&self, fail: bool) -> Result<(), CliError> {
+        let missed: Vec<&str> = self.measured.iter().filter(|m| !m.passed).map(|m| m.name.as_str()).collect();
+        if !fail || missed.is_empty() {
+            return Ok(());
+        }
+        Err(CliError { message: format!("{} of {} expectations missed: {}", missed.len(), self.measured.len(), missed.join(", ")), exit_code: EXIT_EXPECTATION_MISSED })
     }
 }
 

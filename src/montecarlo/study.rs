@@ -219,6 +219,7 @@ impl Study {
             fleet: vec![group],
             output: Output::default(),
             monte_carlo: None,
+            expect: Vec::new(),
         };
         validate::scene(&check).map_err(|(_, m)| ("invalid".to_string(), m))?;
         let group = &check.fleet[0];

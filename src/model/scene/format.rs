@@ -24,6 +24,9 @@ pub struct SceneFile {
     /// Monte Carlo study (used by `skyfleet montecarlo`).
     #[serde(default)]
     pub monte_carlo: Option<toml::Table>,
+    /// What the scene demonstrates: quantities the run measures and prints.
+    #[serde(default)]
+    pub expect: Vec<super::expect::Expectation>,
 }
 
 /// `[simulation]`.

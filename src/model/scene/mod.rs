@@ -3,6 +3,7 @@
 
 pub mod build;
 pub mod error;
+pub mod expect;
 pub mod format;
 pub mod load;
 pub mod validate;

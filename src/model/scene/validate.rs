@@ -43,6 +43,7 @@ pub fn scene(file: &SceneFile) -> Result<u64, Invalid> {
         return Err((root.key("fleet"), format!("the scene spawns {total} aircraft; at most {MAX_AIRCRAFT} are allowed")));
     }
     output(&file.output, &root.key("output"), total, &file.simulation)?;
+    super::expect::validate(&file.expect, total, file.simulation.duration_s)?;
     Ok(epoch)
 }
 
