@@ -114,7 +114,7 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     let mut plotted = 0;
     if !args.no_plots {
         let plots_folder = folder.join("plots");
-        plotted += plots::histograms(&table, &plots_folder).map_err(output_error)?.len();
+        plotted += plots::histograms(&table, &study_name(&args.scene), &plots_folder).map_err(output_error)?.len();
         plotted += plots::fans(&results.fan, &plots_folder).map_err(output_error)?.len();
         plotted += analysis_plots::analysis_plots(&table, &plots_folder).map_err(output_error)?.len();
     }
@@ -171,4 +171,9 @@ pub(super) fn requirements_verdict(summary: &Summary, fail: bool) -> Result<(), 
 fn output_error(error: MonteCarloError) -> CliError {
     let exit_code = if matches!(error, MonteCarloError::Input(_)) { super::EXIT_INPUT_ERROR } else { 1 };
     CliError { message: error.to_string(), exit_code }
+}
+
+/// A study's name in its plots: its scene file's stem.
+pub(super) fn study_name(scene: &std::path::Path) -> String {
+    scene.file_stem().map_or_else(|| scene.display().to_string(), |stem| stem.to_string_lossy().into_owned())
 }

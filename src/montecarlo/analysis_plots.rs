@@ -20,7 +20,7 @@ use super::MonteCarloError;
 use super::convergence::{running_mean, running_probability};
 use super::files::OutcomeTable;
 use super::intervals::CONFIDENCE;
-use super::plots::{Drawn, both, labelled, span};
+use super::plots::{Drawn, both, constant_value, draw_constant, four_figures, in_words, span};
 use super::requirements::RequirementSpec;
 use super::sensitivity::spearman;
 
@@ -59,22 +59,16 @@ pub fn file_safe(path: &str) -> String {
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// A labelled (when a font is found) cartesian chart over the given ranges.
+/// A labelled cartesian chart over the given ranges.
 fn frame<'a, DB: DrawingBackend>(area: &'a DrawingArea<DB, Shift>, title: &str, axes: [&str; 2], x: (f64, f64), y: (f64, f64)) -> Result<Chart<'a, DB>, String> {
-    let labels = labelled();
-    let mut builder = ChartBuilder::on(area);
-    builder.margin(14);
-    if labels {
-        builder.caption(title, ("sans-serif", 18)).x_label_area_size(40).y_label_area_size(80);
-    }
-    let mut chart = builder.build_cartesian_2d(x.0..x.1, y.0..y.1).map_err(|e| e.to_string())?;
-    let mut mesh = chart.configure_mesh();
-    if labels {
-        mesh.x_desc(axes[0]).y_desc(axes[1]);
-    } else {
-        mesh.x_labels(0).y_labels(0);
-    }
-    mesh.draw().map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(area)
+        .margin(14)
+        .caption(title, ("sans-serif", 18))
+        .x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(|e| e.to_string())?;
+    chart.configure_mesh().x_desc(axes[0]).y_desc(axes[1]).draw().map_err(|e| e.to_string())?;
     Ok(chart)
 }
 
@@ -89,8 +83,11 @@ fn draw_convergence<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, name: &st
     let pad = 0.05 * (high - low);
     let (low, high) = (low - pad, high + pad);
     let clamp = |v: f64| v.clamp(low, high);
-    let title = format!("{name}: running mean, its {:.0} % interval (Student t), the final mean; {} samples", 100.0 * CONFIDENCE, last.samples);
-    let mut chart = frame(area, &title, ["samples", name], (1.0, (last.samples as f64).max(2.0)), (low, high))?;
+    let title = format!("{}: running mean, its {:.0} % interval (Student t), the final mean; {} samples", in_words(name), 100.0 * CONFIDENCE, last.samples);
+    if let Some(value) = constant_value(values) {
+        return draw_constant(area, &title, &format!("constant: {value} in every sample"));
+    }
+    let mut chart = frame(area, &title, ["samples", &in_words(name)], (1.0, (last.samples as f64).max(2.0)), (low, high))?;
     let banded: Vec<_> = curve.iter().filter(|p| p.low.is_finite()).collect();
     let upper = banded.iter().map(|p| (p.samples as f64, clamp(p.high)));
     let lower = banded.iter().rev().map(|p| (p.samples as f64, clamp(p.low)));
@@ -123,9 +120,15 @@ fn draw_scatter<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, name: &str, o
     let ((x0, x1), (y0, y1)) = if pairs.is_empty() { ((0.0, 1.0), (0.0, 1.0)) } else { (extent(|p| p.0), extent(|p| p.1)) };
     let (dx, dy) = (0.04 * (x1 - x0), 0.04 * (y1 - y0));
     let rho = spearman(inputs, outcome).map_or_else(|| "–".to_string(), |r| format!("{r:.3}"));
-    let title = format!("{name} against {input}: Spearman ρ = {rho} ({} samples)", pairs.len());
-    let mut chart = frame(area, &title, [input, name], (x0 - dx, x1 + dx), (y0 - dy, y1 + dy))?;
+    let title = format!("sensitivity of {} to {input}: Spearman ρ = {rho} ({} samples)", in_words(name), pairs.len());
+    if let Some(value) = constant_value(outcome) {
+        return draw_constant(area, &title, &format!("{name} is constant ({value}): it depends on no input"));
+    }
+    let mut chart = frame(area, &title, [&in_words(input), &in_words(name)], (x0 - dx, x1 + dx), (y0 - dy, y1 + dy))?;
     let points = pairs.iter().take(SCATTER_POINTS).map(|&p| Circle::new(p, 2, BLUE.mix(0.6).filled()));
     chart.draw_series(points).map_err(|e| e.to_string())?;
+    let corner = (x0 - dx + 0.03 * (x1 - x0 + 2.0 * dx), y1 + dy - 0.05 * (y1 - y0 + 2.0 * dy));
+    let text = format!("ρ = {rho}; mean {} = {}", in_words(name), four_figures(pairs.iter().map(|p| p.1).sum::<f64>() / pairs.len().max(1) as f64));
+    chart.draw_series(std::iter::once(Text::new(text, corner, ("sans-serif", 18).into_font().color(&RED)))).map_err(|e| e.to_string())?;
     Ok(())
 }
