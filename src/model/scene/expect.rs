@@ -4,7 +4,9 @@
 use serde::Deserialize;
 
 use super::error::{KeyPath, nearest};
-use super::validate::Invalid;
+/// A key path and its one-line message (the shape of `validate::Invalid`, declared here so
+/// the two modules do not import each other).
+pub type Invalid = (KeyPath, String);
 use crate::aircraft::Range;
 use crate::state::STATE_NAMES;
 
