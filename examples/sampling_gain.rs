@@ -67,7 +67,7 @@ fn main() {
 
 /// Two log-log panels, range and glide time: RMS error against samples, random and Sobol.
 fn draw(counts: &[usize], rms: &[Vec<Vec<f64>>], seeds: u64) -> Result<(), Box<dyn std::error::Error>> {
-    let labels = plots::labelled();
+    plots::register_font()?;
     let root = BitMapBackend::new(FIGURE, (1200, 520)).into_drawing_area();
     root.fill(&WHITE)?;
     let panels = root.split_evenly((1, 2));
@@ -78,16 +78,10 @@ fn draw(counts: &[usize], rms: &[Vec<Vec<f64>>], seeds: u64) -> Result<(), Box<d
         let (low, high) = all.fold((f64::INFINITY, 0.0f64), |(l, h), v| (l.min(v), h.max(v)));
         let mut builder = ChartBuilder::on(panel);
         builder.margin(16);
-        if labels {
-            builder.caption(format!("{}: RMS error of the mean, {seeds} seeds", OUTCOMES[o]), ("sans-serif", 18)).x_label_area_size(40).y_label_area_size(70);
-        }
+        builder.caption(format!("{}: RMS error of the mean, {seeds} seeds", OUTCOMES[o]), ("sans-serif", 18)).x_label_area_size(40).y_label_area_size(70);
         let mut chart = builder.build_cartesian_2d(x.clone().log_scale().with_key_points(ticks.clone()), ((low * 0.7)..(high * 1.4)).log_scale())?;
         let mut mesh = chart.configure_mesh();
-        if labels {
-            mesh.x_desc("samples").y_desc(format!("RMS error ({unit})")).x_label_formatter(&|n| format!("{n:.0}")).y_label_formatter(&|e| format!("{e}"));
-        } else {
-            mesh.x_labels(0).y_labels(0);
-        }
+        mesh.x_desc("samples").y_desc(format!("RMS error ({unit})")).x_label_formatter(&|n| format!("{n:.0}")).y_label_formatter(&|e| format!("{e}"));
         mesh.draw()?;
         for (p, (name, colour)) in [("random", RGBColor(200, 50, 40)), ("Sobol (Owen-scrambled)", RGBColor(40, 90, 200))].into_iter().enumerate() {
             let line: Vec<(f64, f64)> = counts.iter().zip(&rms[p][o]).map(|(&n, &e)| (n as f64, e)).collect();
@@ -98,9 +92,7 @@ fn draw(counts: &[usize], rms: &[Vec<Vec<f64>>], seeds: u64) -> Result<(), Box<d
         let start = rms[0][o][0] * (counts[0] as f64).sqrt();
         let slope = counts.iter().map(|&n| (n as f64, start / (n as f64).sqrt()));
         chart.draw_series(LineSeries::new(slope, RGBColor(150, 150, 150)))?.label("N^-1/2").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], RGBColor(150, 150, 150)));
-        if labels {
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
-        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
     }
     root.present()?;
     Ok(())

@@ -4,6 +4,7 @@
 pub mod build;
 pub mod builtin;
 pub mod error;
+pub mod expect;
 pub mod format;
 pub mod load;
 pub mod validate;
