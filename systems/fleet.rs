@@ -23,7 +23,8 @@ pub struct FleetConfig {
     pub threads: usize,
     /// Observe the outputs every this many steps (0: never).
     pub observe_every: u64,
-    /// Fewest aircraft in a table for which stepping goes parallel.
+    /// Fewest aircraft in a table for which stepping goes parallel (128 by default: a
+    /// 200-sample study already spreads over the workers, in tasks of whole lane batches).
     pub parallel_threshold: usize,
     /// Aircraft per parallel task.
     pub chunk_size: usize,
@@ -36,7 +37,7 @@ impl Default for FleetConfig {
             integrator: Integrator::Rk4,
             threads: 1,
             observe_every: 0,
-            parallel_threshold: 1000,
+            parallel_threshold: 128,
             chunk_size: 512,
         }
     }
