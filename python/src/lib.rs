@@ -376,7 +376,7 @@ fn montecarlo<'py>(
                     results.fan.write(folder).map_err(|e| e.to_string())?;
                     if plots {
                         let plots_folder = folder.join("plots");
-                        plots::histograms(&table, &plots_folder).map_err(|e| e.to_string())?;
+                        plots::histograms(&table, &plots::study_name(&scene), &plots_folder).map_err(|e| e.to_string())?;
                         plots::fans(&results.fan, &plots_folder).map_err(|e| e.to_string())?;
                         analysis_plots::analysis_plots(&table, &plots_folder).map_err(|e| e.to_string())?;
                     }

@@ -53,7 +53,7 @@ pub fn run(args: &MergeArgs) -> Result<(), CliError> {
     if !args.no_plots {
         let folder = args.out.join("plots");
         let manifest = crate::montecarlo::shard_dir::Manifest::read(&args.folders[0]).ok().flatten();
-        let study = manifest.map_or_else(|| "merged".to_string(), |m| super::montecarlo::study_name(std::path::Path::new(&m.scene)));
+        let study = manifest.map_or_else(|| "merged".to_string(), |m| crate::montecarlo::plots::study_name(std::path::Path::new(&m.scene)));
         plots::histograms(&merged, &study, &folder).map_err(output)?;
         analysis_plots::analysis_plots(&merged, &folder).map_err(output)?;
         if let Some(fan) = &fan {

@@ -118,7 +118,7 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     let mut plotted = 0;
     if !args.no_plots {
         let plots_folder = folder.join("plots");
-        plotted += plots::histograms(&table, &study_name(&args.scene), &plots_folder).map_err(output_error)?.len();
+        plotted += plots::histograms(&table, &plots::study_name(&args.scene), &plots_folder).map_err(output_error)?.len();
         plotted += plots::fans(&results.fan, &plots_folder).map_err(output_error)?.len();
         plotted += analysis_plots::analysis_plots(&table, &plots_folder).map_err(output_error)?.len();
     }
@@ -195,7 +195,3 @@ fn output_error(error: MonteCarloError) -> CliError {
     CliError { message: error.to_string(), exit_code }
 }
 
-/// A study's name in its plots: its scene file's stem.
-pub(super) fn study_name(scene: &std::path::Path) -> String {
-    scene.file_stem().map_or_else(|| scene.display().to_string(), |stem| stem.to_string_lossy().into_owned())
-}

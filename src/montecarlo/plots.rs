@@ -39,6 +39,11 @@ pub struct StudyLabel<'a> {
     pub seed: u64,
 }
 
+/// A study's name in its plots: its scene file's stem.
+pub fn study_name(scene: &std::path::Path) -> String {
+    scene.file_stem().map_or_else(|| scene.display().to_string(), |stem| stem.to_string_lossy().into_owned())
+}
+
 /// Writes `hist_NAME.{png,svg}` for every outcome with values; returns the files written.
 pub fn histograms(table: &OutcomeTable, study: &str, folder: &Path) -> Result<Vec<PathBuf>, MonteCarloError> {
     std::fs::create_dir_all(folder).map_err(|e| MonteCarloError::Plot { path: folder.display().to_string(), message: e.to_string() })?;
