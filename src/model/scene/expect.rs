@@ -11,7 +11,16 @@ use crate::aircraft::Range;
 use crate::state::STATE_NAMES;
 
 /// Names of the events an `event_time` can wait for (the engine's event kinds).
-pub const EVENT_NAMES: [&str; 6] = ["ground_contact", "limit_exceeded", "diverged", "above_ceiling", "high_mach", "engine_below_range"];
+pub const EVENT_NAMES: [&str; 8] = [
+    "ground_contact",
+    "limit_exceeded",
+    "diverged",
+    "above_ceiling",
+    "high_mach",
+    "engine_below_range",
+    "airspeed_not_positive",
+    "alpha_beyond_validity",
+];
 
 /// What is measured, from the samples of `signal` in the window `[from_s, to_s]`.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
