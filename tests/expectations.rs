@@ -104,9 +104,11 @@ fn study_plots_are_the_same_bytes_with_and_without_system_fonts() {
         command.args(["montecarlo", "scenes/studies/glide_drag_mc.toml", "--samples", "24", "--no-record", "--quiet", "--out"]).arg(&out);
         if hide_fonts {
             // An empty fontconfig configuration and no font folders: no system font is found.
-            let empty = out.join("fonts.conf");
+            // (beside the study's folder, which a study refuses to share with other files).
+            let fonts = out_dir("expect-plots", "no-fonts-config");
+            let empty = fonts.join("fonts.conf");
             std::fs::write(&empty, "<?xml version=\"1.0\"?><fontconfig></fontconfig>\n").unwrap();
-            command.env("FONTCONFIG_FILE", &empty).env("FONTCONFIG_PATH", &out).env("XDG_DATA_HOME", &out).env("HOME", &out).env_remove("SKYFLEET_FONT");
+            command.env("FONTCONFIG_FILE", &empty).env("FONTCONFIG_PATH", &fonts).env("XDG_DATA_HOME", &fonts).env("HOME", &fonts).env_remove("SKYFLEET_FONT");
         }
         let output = command.output().unwrap();
         assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));

@@ -351,6 +351,8 @@ fn watch_samples_hold_the_controls_of_their_step_when_the_pass_flies_the_pilots(
     // would set it only later).
     let out = scratch("watch_controls.mcap");
     let text = std::fs::read_to_string("scenes/climb_10km.toml").expect("shipped scene");
+    // The scene's [[expect]] entries (at its end) measure the whole 1100 s flight: not this one.
+    let text = text.split("[[expect]]").next().expect("the scene before its expectations").to_string();
     let bizjet = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/bizjet.toml");
     let text = text
         .replace("duration_s = 1100.0", "duration_s = 0.3")

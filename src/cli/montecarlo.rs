@@ -180,7 +180,8 @@ fn unfinished(error: MonteCarloError, writer: ShardWriter, out: &Path) -> CliErr
             return output_error(error);
         }
         MonteCarloError::Interrupted { .. } => match writer.commit_interrupted() {
-            Ok(kept) if kept == folder => (format!("{error}; {} keeps its earlier results", out.display()), EXIT_INTERRUPTED),
+            Ok(kept) if kept == folder && out.exists() => (format!("{error}; {} keeps its earlier results", out.display()), EXIT_INTERRUPTED),
+            Ok(kept) if kept == folder => (error.to_string(), EXIT_INTERRUPTED),
             Ok(kept) => (error.to_string().replace(&folder.display().to_string(), &kept.display().to_string()), EXIT_INTERRUPTED),
             Err(commit) => (format!("{error}; {commit}"), EXIT_INTERRUPTED),
         },

@@ -346,8 +346,10 @@ impl Study {
         config.start_epoch_ns = self.scene.start_epoch_ns;
         config.fleet_rate_hz = 0.0;
         config.watch_rate_hz = self.section.watch_rate_hz;
-        // Sample indices are below MAX_SAMPLES (10⁸), well within u32.
-        config.watch_list = self.section.watch.iter().map(|&sample| sample as u32).collect();
+        // Sample indices are below MAX_SAMPLES (10⁸), well within u32. A watched sample beyond
+        // the study's count (`--samples` below the scene's) is not part of this study.
+        config.watch_list =
+            self.section.watch.iter().filter(|&&sample| sample < self.section.samples).map(|&sample| sample as u32).collect();
         config.recorded_ids = Some(record::RecordedIds { of_aircraft: flown.iter().map(|&sample| sample as u32).collect(), count: self.section.samples });
         config.origin_latitude_deg = output.origin_latitude_deg;
         config.origin_longitude_deg = output.origin_longitude_deg;
