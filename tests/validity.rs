@@ -104,7 +104,8 @@ fn airspeed_through_zero_stops_the_aircraft_at_the_crossing() {
     let states = fleet.states();
     let (_, slid, health) = states[0];
     assert_eq!(health.status, FlightStatus::AirspeedNotPositive, "{slid:?}");
-    assert!(slid.airspeed_mps > 0.0 && slid.airspeed_mps < 0.2, "frozen at its last V > 0: {}", slid.airspeed_mps);
+    // Frozen at the last state with V > 0: within one step of zero (|V̇| dt ≈ 0.7 m/s here).
+    assert!(slid.airspeed_mps > 0.0 && slid.airspeed_mps < 1.0, "frozen at its last V > 0: {}", slid.airspeed_mps);
     // V̇ ≈ −g sin γ2 − D/m ≈ −9.9 m/s² from 10 m/s: about 1.0 s.
     assert!((0.9..1.1).contains(&health.status_time_s), "stopped at {} s", health.status_time_s);
     assert_eq!(states[1].2.status, FlightStatus::Flying);
@@ -119,7 +120,9 @@ fn airspeed_through_zero_stops_the_aircraft_at_the_crossing() {
 fn a_heavy_aircraft_warns_when_alpha_leaves_the_linear_range() {
     let (cruise, controls) = cruise();
     let mut definition = common::transport_definition();
-    definition.mass_kg = 1e6;
+    // The heaviest the aircraft validation accepts (wing loading ≤ 2000 kg/m²; the issue's
+    // 10⁶ kg is now rejected at load).
+    definition.mass_kg = 1990.0 * definition.wing.area_m2;
     let heavy = common::model_of(&definition);
     let mut fleet = Fleet::new(FleetConfig { dt_s: 0.01, ..FleetConfig::default() }).expect("fleet");
     let model = fleet.add_model(heavy);

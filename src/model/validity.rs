@@ -95,7 +95,9 @@ mod tests {
     fn a_step_through_zero_airspeed_exits_where_v_crosses_zero() {
         let from = State { airspeed_mps: 0.3, altitude_m: 1000.0, ..State::default() };
         let to = State { airspeed_mps: -0.1, ..from };
-        assert_eq!(domain_exit(&from, &to, 1000.0), Some((DomainExit::AirspeedNotPositive, 0.75)));
+        let (exit, fraction) = domain_exit(&from, &to, 1000.0).expect("V crossed 0");
+        assert_eq!(exit, DomainExit::AirspeedNotPositive);
+        assert!((fraction - 0.75).abs() < 1e-15, "{fraction}");
         assert_eq!(domain_exit(&from, &from, 1000.0), None);
     }
 
