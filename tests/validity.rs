@@ -114,8 +114,10 @@ fn airspeed_through_zero_stops_the_aircraft_at_the_crossing() {
     assert!(EventKind::AirspeedNotPositive.stops_aircraft() && !EventKind::AlphaBeyondValidity.stops_aircraft());
 }
 
-/// The heavy aircraft: 10⁶ kg on the transport's wing, started at the light trim, sinks
-/// with α rising past 0.3 rad (it reached 0.84 rad silently); the warning gives the time.
+/// The heavy aircraft: 10⁶ kg on the transport's wing reached α = 0.84 rad silently.
+/// Loaded to the validation's wing-loading limit and started well below its flying speed
+/// (60 m/s, the light cruise's α and controls), it sinks with α rising past 0.3 rad; the
+/// warning gives the time. (From the light cruise's 192 m/s it only dives, α ≈ 0.06.)
 #[test]
 fn a_heavy_aircraft_warns_when_alpha_leaves_the_linear_range() {
     let (cruise, controls) = cruise();
@@ -126,12 +128,13 @@ fn a_heavy_aircraft_warns_when_alpha_leaves_the_linear_range() {
     let heavy = common::model_of(&definition);
     let mut fleet = Fleet::new(FleetConfig { dt_s: 0.01, ..FleetConfig::default() }).expect("fleet");
     let model = fleet.add_model(heavy);
-    fleet.spawn([(model, cruise, controls)]);
+    fleet.spawn([(model, State { airspeed_mps: 60.0, ..cruise }, controls)]);
     fleet.run(6000);
     let alpha = fleet.events().iter().find(|e| e.kind == EventKind::AlphaBeyondValidity).map(|e| (e.time_s, e.state.alpha_rad));
     let (time_s, alpha_rad) = alpha.expect("the α warning is logged");
     assert!(alpha_rad > 0.3 && alpha_rad < 0.31, "logged at the step α passed 0.3 rad: {alpha_rad}");
-    assert!(time_s > 0.0 && time_s < 60.0, "{time_s}");
+    // γ̇ ≈ −g/V ≈ −0.16 rad/s drives α̇ = q − γ̇ up from 0.06 rad: a couple of seconds.
+    assert!(time_s > 1.0 && time_s < 4.0, "{time_s}");
 }
 
 /// `skyfleet check` rejects the issue's −40° tail (beyond the transport's ±20°) at its key.
