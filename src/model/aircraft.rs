@@ -298,7 +298,7 @@ fn validate_engine(engine: &EngineDefinition) -> Result<(), AircraftError> {
 impl AircraftDefinition {
     /// Reads and validates a TOML aircraft file.
     pub fn from_file(path: &Path) -> Result<Self, AircraftError> {
-        let text = std::fs::read_to_string(path).map_err(|error| AircraftError::Unreadable {
+        let text = crate::input_file::read_text(path, crate::input_file::MAX_SCENE_BYTES).map_err(|error| AircraftError::Unreadable {
             path: path.display().to_string(),
             reason: error.to_string(),
         })?;

@@ -28,6 +28,7 @@
 //! - [`trim`]: equilibria (the closed-form level trim and a general Newton trim).
 //! - [`linear`]: linearisation about a trim (eqs 1.82–1.83), eigenvalues and modes.
 //! - [`scene`]: scene files (TOML): format, validation with located errors, fleet setup.
+//! - [`input_file`]: input files read whole, bounded in size (regular files only).
 
 pub mod maths;
 
@@ -51,6 +52,7 @@ pub mod step;
 pub mod linear;
 pub mod trim;
 
+pub mod input_file;
 pub mod scene;
 
 pub use aircraft::{AircraftDefinition, AircraftError};

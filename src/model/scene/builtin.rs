@@ -45,7 +45,7 @@ pub fn read_aircraft(spec: &str, folder: &Path) -> Result<AircraftText, SceneErr
     let origin = path.display().to_string();
     let unreadable = |reason: String| SceneError { file: origin.clone(), position: None, message: reason };
     if path.is_file() {
-        let text = std::fs::read_to_string(&path).map_err(|error| unreadable(format!("cannot read the aircraft file: {error}")))?;
+        let text = crate::input_file::read_text(&path, crate::input_file::MAX_SCENE_BYTES).map_err(|error| unreadable(format!("cannot read the aircraft file: {error}")))?;
         return Ok(AircraftText { origin, text });
     }
     let name = spec.strip_prefix("builtin:").unwrap_or(spec);

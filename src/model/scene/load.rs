@@ -9,6 +9,7 @@ use super::builtin::{self, AircraftText, builtin_text};
 use super::format::{AircraftSource, SceneFile};
 use super::validate;
 use crate::AircraftDefinition;
+use crate::input_file::{MAX_SCENE_BYTES, read_text};
 
 /// A parsed and validated scene.
 #[derive(Clone, Debug)]
@@ -25,7 +26,7 @@ pub struct Scene {
 /// Reads, parses and validates a scene file.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
     let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path)
+    let text = read_text(path, MAX_SCENE_BYTES)
         .map_err(|error| SceneError { file: origin.clone(), position: None, message: format!("cannot read the scene: {error}") })?;
     from_text(&text, path)
 }
@@ -127,7 +128,7 @@ fn source_table(source: &AircraftSource, at: &KeyPath, folder: &Path, context: &
     let read = match (&source.file, &source.builtin, &source.inline) {
         (Some(relative), None, None) => {
             let path = folder.join(relative);
-            let text = std::fs::read_to_string(&path).map_err(|error| {
+            let text = read_text(&path, MAX_SCENE_BYTES).map_err(|error| {
                 context.error(&at.key("file"), format!("{at}.file: cannot read aircraft file {}: {error}", path.display()))
             })?;
             AircraftText { origin: path.display().to_string(), text }
