@@ -159,3 +159,13 @@ fn a_fleet_beyond_the_memory_limit_fails_with_one_line_before_allocating() {
     let output = skyfleet_limited(LIMIT, &["run", scene.to_str().unwrap(), "--no-record", "--quiet"]);
     common::assert_input_error(&output, &[&format!("{}: 10000000 aircraft need about 9.54 GiB", scene.display())]);
 }
+
+#[test]
+fn a_study_beyond_the_memory_limit_fails_with_one_line_before_allocating() {
+    // Before: 10^7 samples under a 1 GiB limit aborted (SIGABRT, exit 134) with a backtrace.
+    const LIMIT: u64 = 1 << 30;
+    let out = out_dir("io-faults", "huge-study").join("result");
+    let output = skyfleet_limited(LIMIT, &["montecarlo", "scenes/studies/glide_drag_mc.toml", "--samples", "10000000", "--out", out.to_str().unwrap(), "--quiet", "--no-plots"]);
+    common::assert_input_error(&output, &["scenes/studies/glide_drag_mc.toml: 10000000 aircraft need about 9.54 GiB (1024 bytes each) but", "fly at most"]);
+    assert!(!out.exists(), "nothing written");
+}

@@ -92,6 +92,9 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
         let what = if source == ShardSource::Flag { format!("--shard {shard}") } else { format!("shard {shard} of {}", source.describe()) };
         return Err(CliError::input(format!("{what}: {} shards of {} samples would leave shards empty (at most {})", shard.count, study.section.samples, study.section.samples)));
     }
+    // The shard's samples fly as one fleet: refuse one that cannot fit before allocating it.
+    let range = shard.range(study.section.samples);
+    super::memory::check_fleet_fits(&args.scene.display().to_string(), range.end - range.start)?;
     // Before the shard's temporary folder exists: a task cancelled from then on says so.
     let interrupt = InterruptFlag::install().map_err(|e| CliError::input(format!("cannot install the signal handler: {e}")))?;
     let manifest = Manifest::new(&study, shard);
@@ -103,7 +106,6 @@ pub fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
     let folder = writer.folder().to_path_buf();
     let record = (!args.no_record && !study.section.watch.is_empty()).then(|| folder.join("watch.mcap"));
     let options = RunOptions { shard, record, interrupt: Some(interrupt), ..RunOptions::new(threads) };
-    let range = shard.range(study.section.samples);
     let dt_s = study.scene.file.simulation.dt_s;
     let progress = Progress::new(study.scene.steps(), args.quiet, &format!("× {} samples, ", range.end - range.start));
     let flown = study.run(&options, &mut |done, _| progress.update(done, done as f64 * dt_s));
