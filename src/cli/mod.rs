@@ -20,6 +20,8 @@ mod trim;
 
 use clap::{Parser, Subcommand};
 
+pub use run::check_scene;
+
 /// Exit code for bad input (arguments, files, scenes).
 pub const EXIT_INPUT_ERROR: i32 = 2;
 

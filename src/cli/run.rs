@@ -65,7 +65,7 @@ pub struct CheckArgs {
 pub fn check(args: &CheckArgs) -> Result<(), CliError> {
     let mut bad = 0;
     for path in &args.scenes {
-        match check_one(path) {
+        match check_scene(path) {
             Ok(line) => println!("{line}"),
             Err(error) if bad == 0 && args.scenes.len() == 1 => return Err(error),
             Err(error) => {
@@ -80,8 +80,9 @@ pub fn check(args: &CheckArgs) -> Result<(), CliError> {
     }
 }
 
-/// Validates one scene (and its study); the "PATH: ok (…)" line.
-fn check_one(path: &Path) -> Result<String, CliError> {
+/// Validates one scene (and its study) as `skyfleet check` does; the "PATH: ok (…)" line.
+/// Public so tests call the same validation in-process (tests/mutated_inputs.rs).
+pub fn check_scene(path: &Path) -> Result<String, CliError> {
     {
         let scene = scene::load(path).map_err(|e| CliError::input(e.to_string()))?;
         let groups = scene.groups().map_err(|e| CliError::input(e.to_string()))?;

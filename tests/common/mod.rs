@@ -5,10 +5,12 @@
 
 mod aircraft;
 mod cli;
+mod messages;
 mod readers;
 mod tolerance;
 
 pub use aircraft::*;
 pub use cli::*;
+pub use messages::*;
 pub use readers::*;
 pub use tolerance::*;

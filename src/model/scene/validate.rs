@@ -23,6 +23,16 @@ fn check(at: &KeyPath, value: f64, range: Range) -> Result<(), Invalid> {
     }
 }
 
+/// A recording rate: in (0, 1/dt_s] and a whole number of steps per sample.
+fn output_rate(at: &KeyPath, rate_hz: f64, dt_s: f64) -> Result<(), Invalid> {
+    check(at, rate_hz, Range::above(0.0, 1.0 / dt_s, "Hz (at most 1/dt_s)"))?;
+    if steps_per_sample(rate_hz, dt_s).is_none() {
+        let steps = 1.0 / (rate_hz * dt_s);
+        return Err(invalid(at, format!("{rate_hz} Hz is not a whole number of dt_s = {dt_s} s steps (1/rate/dt_s = {steps:.4})")));
+    }
+    Ok(())
+}
+
 fn invalid(at: &KeyPath, reason: impl std::fmt::Display) -> Invalid {
     (at.clone(), format!("{at}: {reason}"))
 }
@@ -209,15 +219,13 @@ fn targets(targets: &TargetsSection, at: &KeyPath) -> Result<(), Invalid> {
 }
 
 fn output(output: &Output, at: &KeyPath, total: usize, simulation: &Simulation) -> Result<(), Invalid> {
-    let fastest = 1.0 / simulation.dt_s;
-    check(&at.key("fleet_rate_hz"), output.fleet_rate_hz, Range::above(0.0, fastest, "Hz (at most 1/dt_s)"))?;
-    check(&at.key("watch_rate_hz"), output.watch_rate_hz, Range::above(0.0, fastest, "Hz (at most 1/dt_s)"))?;
-    for (key, rate_hz) in [("fleet_rate_hz", output.fleet_rate_hz), ("watch_rate_hz", output.watch_rate_hz)] {
-        if rate_hz > 0.0 && steps_per_sample(rate_hz, simulation.dt_s).is_none() {
-            let steps = 1.0 / (rate_hz * simulation.dt_s);
-            let message = format!("{rate_hz} Hz is not a whole number of dt_s = {} s steps (1/rate/dt_s = {steps:.4})", simulation.dt_s);
-            return Err(invalid(&at.key(key), message));
-        }
+    let defaults = Output::default();
+    for (key, rate_hz, default_hz) in [("fleet_rate_hz", output.fleet_rate_hz, defaults.fleet_rate_hz), ("watch_rate_hz", output.watch_rate_hz, defaults.watch_rate_hz)] {
+        output_rate(&at.key(key), rate_hz, simulation.dt_s).map_err(|(at, message)| match rate_hz == default_hz {
+            // A default rate is not written in the file: point at the dt_s that rules it out.
+            true => (KeyPath::root().key("simulation").key("dt_s"), format!("{message}; {rate_hz} Hz is the default of {at}: set {at}, or a shorter dt_s")),
+            false => (at, message),
+        })?;
     }
     check(&at.key("origin_latitude_deg"), output.origin_latitude_deg, Range::closed(-85.0, 85.0, "deg"))?;
     check(&at.key("origin_longitude_deg"), output.origin_longitude_deg, Range::closed(-180.0, 180.0, "deg"))?;
