@@ -235,9 +235,38 @@ fn tail_travel_limit_is_reported() {
 #[test]
 fn high_and_fast_is_thrust_insufficient() {
     let error = trim::trim(&transport(), &TrimRequest::level(12000.0, SpeedSpec::Mach(0.8))).unwrap_err();
-    assert!(matches!(error, TrimError::ThrustInsufficient { fuel_demand, .. } if fuel_demand > 1.0), "{error}");
+    assert!(matches!(error, TrimError::ThrustInsufficient { thrust_needed_n, max_thrust_n } if thrust_needed_n > max_thrust_n), "{error}");
     let climb = trim::trim(&transport(), &spec6_request().with_flight_path(0.2)).unwrap_err();
     assert!(matches!(climb, TrimError::ThrustInsufficient { .. }), "{climb}");
+}
+
+/// Far outside the envelope the general trim reports what the closed form (L = W, D from
+/// the model) finds: the true drag to overcome, or the true α (issue #16). Before, 20 000 m
+/// M0.6 quoted the solver's last iterate: "68426.5 N needed … (fuel demand f = 2.920000
+/// would exceed 1)", and M0.45 the iteration's α bound, "alpha = 0.600000 rad needed".
+#[test]
+fn far_infeasible_trim_reports_the_true_requirement_not_the_last_iterate() {
+    let model = transport();
+    for mach in [0.45, 0.5, 0.6, 0.7] {
+        let general = trim::trim(&model, &TrimRequest::level(20000.0, SpeedSpec::Mach(mach))).unwrap_err();
+        let closed = trim::closed_form_level_trim(&model, 20000.0, SpeedSpec::Mach(mach)).unwrap_err();
+        let message = general.to_string();
+        assert!(!message.contains("fuel demand"), "M{mach}: {message}");
+        match (&general, &closed) {
+            (
+                TrimError::ThrustInsufficient { thrust_needed_n, max_thrust_n },
+                TrimError::ThrustInsufficient { thrust_needed_n: drag_n, max_thrust_n: full_n },
+            ) => {
+                // The closed form leaves out the thrust's own lift (T sin α, ~0.3 % of W).
+                assert_rel(&format!("M{mach} thrust needed"), *thrust_needed_n, *drag_n, 1e-2);
+                assert_rel(&format!("M{mach} full thrust"), *max_thrust_n, *full_n, 1e-6);
+            }
+            (TrimError::AlphaTooLarge { alpha_rad, .. }, TrimError::AlphaTooLarge { alpha_rad: closed_alpha_rad, .. }) => {
+                assert_rel(&format!("M{mach} alpha"), *alpha_rad, *closed_alpha_rad, 1e-2);
+            }
+            _ => panic!("M{mach}: general `{general}`, closed form `{closed}`"),
+        }
+    }
 }
 
 #[test]

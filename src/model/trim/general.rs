@@ -19,7 +19,7 @@ use super::newton::{self, NewtonResult, NewtonSettings, NewtonStop};
 use super::{
     Condition, MAX_TRIM_ALPHA_RAD, MAX_TRIM_BANK_RAD, MAX_TRIM_FLIGHT_PATH_RAD, Manoeuvre, TRIM_RESIDUAL_TOLERANCE,
     TrimError, TrimPoint, TrimRequest, check_aero_limits, check_thrust, flight_condition, least_thrust_speed,
-    trim_point,
+    thrust_at_n, trim_point,
 };
 use crate::aircraft::BankKinematics;
 use crate::propulsion;
@@ -150,10 +150,69 @@ fn thrust_error(model: &FlightModel, problem: &Problem, z: &[f64; UNKNOWNS], ome
     check_thrust(model, &problem.state(&forced), &problem.controls(&forced)).err()
 }
 
-/// Names the reason an unconverged iteration stopped, from the bound it ran into.
+/// True when a solve ended at a root (or stalled within 100 × the tolerance of one).
+fn is_converged<const N: usize>(result: &NewtonResult<N>) -> bool {
+    result.stop == NewtonStop::Converged || (result.stop == NewtonStop::Stalled && result.residual_norm <= 100.0 * TRIM_RESIDUAL_TOLERANCE)
+}
+
+/// Unknowns of the balance with the engine pinned at full power: (α, δ_T, q).
+const PINNED_UNKNOWNS: usize = 3;
+/// α box of that balance, rad: wider than the trim's, so that far beyond validity (the lift
+/// is linear in α, eq 1.46) it still finds the α needed, to report it.
+const PINNED_ALPHA_BOUND_RAD: f64 = 1.5;
+
+/// The lift and moment balance (γ̇2 = q̇ = α̇ = 0) with ω pinned at full power, solved for
+/// (α, δ_T, q) from the starting guess: the α and tail the condition truly needs whatever
+/// the thrust, so a failure can quote the real requirement, not the last iterate.
+fn balance_at_full_power(model: &FlightModel, problem: &Problem, start: &[f64; UNKNOWNS], omega_min: f64) -> NewtonResult<PINNED_UNKNOWNS> {
+    let full = |y: &[f64; PINNED_UNKNOWNS]| [y[0], y[1], 1.0, y[2]];
+    let residuals = |y: &[f64; PINNED_UNKNOWNS]| {
+        let r = problem.residuals(model, &full(y));
+        [r[1], r[2], r[3]]
+    };
+    let four = settings(omega_min);
+    let pinned = |values: [f64; UNKNOWNS]| [values[0], values[1], values[3]];
+    let settings = NewtonSettings {
+        difference_steps: pinned(four.difference_steps),
+        max_steps: pinned(four.max_steps),
+        lower_bounds: [-PINNED_ALPHA_BOUND_RAD, four.lower_bounds[1], four.lower_bounds[3]],
+        upper_bounds: [PINNED_ALPHA_BOUND_RAD, four.upper_bounds[1], four.upper_bounds[3]],
+        residual_tolerance: four.residual_tolerance,
+        max_iterations: four.max_iterations,
+    };
+    newton::solve(residuals, pinned(*start), &settings)
+}
+
+/// Why no equilibrium exists, from the balance at full power: the α it needs when beyond
+/// validity (or beyond the iteration's box), else the thrust it needs, D + W sin γ2 =
+/// N − m V̇ (eq 1.7), against full power. `None` when that balance has no solution either.
+fn full_power_diagnosis(model: &FlightModel, problem: &Problem, omega_min: f64) -> Option<TrimError> {
+    let balance = balance_at_full_power(model, problem, &initial_guess(model, problem, omega_min), omega_min);
+    let [alpha_rad, tail_rad, pitch_rate_radps] = balance.unknowns;
+    let at_bound = (alpha_rad.abs() - PINNED_ALPHA_BOUND_RAD).abs() < 1e-9;
+    if at_bound || (is_converged(&balance) && alpha_rad.abs() > MAX_TRIM_ALPHA_RAD) {
+        return Some(TrimError::AlphaTooLarge { alpha_rad, limit_rad: MAX_TRIM_ALPHA_RAD });
+    }
+    if !is_converged(&balance) {
+        return None;
+    }
+    let z = [alpha_rad, tail_rad, 1.0, pitch_rate_radps];
+    let (state, controls) = (problem.state(&z), problem.controls(&z));
+    let max_thrust_n = thrust_at_n(model, &state, &controls, 1.0);
+    let thrust_needed_n = max_thrust_n - model.motion.mass_kg * model.derivative(&state, &controls).airspeed_mps;
+    (thrust_needed_n > max_thrust_n).then_some(TrimError::ThrustInsufficient { thrust_needed_n, max_thrust_n })
+}
+
+/// Names the reason an unconverged iteration stopped, from the bound it ran into: at the α
+/// bound or beyond full power, the balance at full power says what is truly needed.
 fn diagnose(model: &FlightModel, problem: &Problem, result: &NewtonResult<UNKNOWNS>, omega_min: f64) -> TrimError {
     let [alpha, tail, omega, _] = result.unknowns;
     let at = |value: f64, bound: f64| (value.abs() - bound).abs() < 1e-9;
+    if (at(alpha, ALPHA_BOUND_RAD) || omega >= OMEGA_UPPER_BOUND - 1e-9)
+        && let Some(error) = full_power_diagnosis(model, problem, omega_min)
+    {
+        return error;
+    }
     if at(alpha, ALPHA_BOUND_RAD) {
         return TrimError::AlphaTooLarge { alpha_rad: alpha, limit_rad: MAX_TRIM_ALPHA_RAD };
     }
@@ -189,9 +248,7 @@ pub fn trim(model: &FlightModel, request: &TrimRequest) -> Result<TrimPoint, Tri
     let omega_min = minimum_thrust_speed(&wide, &problem);
     let start = initial_guess(&wide, &problem, omega_min);
     let result = newton::solve(|z| problem.residuals(&wide, z), start, &settings(omega_min));
-    let converged = result.stop == NewtonStop::Converged
-        || (result.stop == NewtonStop::Stalled && result.residual_norm <= 100.0 * TRIM_RESIDUAL_TOLERANCE);
-    if !converged {
+    if !is_converged(&result) {
         return Err(diagnose(&wide, &problem, &result, omega_min));
     }
     let z = result.unknowns;
@@ -243,9 +300,7 @@ fn hold_bank_exactly(model: &FlightModel, problem: &Problem, z: [f64; UNKNOWNS],
         max_iterations: four.max_iterations,
     };
     let result = newton::solve(residuals, start, &settings);
-    let converged = result.stop == NewtonStop::Converged
-        || (result.stop == NewtonStop::Stalled && result.residual_norm <= 100.0 * TRIM_RESIDUAL_TOLERANCE);
-    if !converged {
+    if !is_converged(&result) {
         let detail = format!("{:?} holding the bank with exact kinematics, p {:.6} rad/s, aileron {:.6} rad", result.stop, result.unknowns[4], result.unknowns[5]);
         return Err(TrimError::NotConverged { iterations: result.iterations, residual_norm: result.residual_norm, detail });
     }

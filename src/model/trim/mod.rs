@@ -21,7 +21,7 @@ pub use level::closed_form_level_trim;
 
 use crate::airspeed::{self, SpeedSpec};
 use crate::environment::{self, MAX_GEOPOTENTIAL_M};
-use crate::propulsion::{self, IDLE_SPEED};
+use crate::propulsion::IDLE_SPEED;
 use crate::{Controls, FlightModel, State};
 
 /// Largest |α| accepted at trim, rad. The model has no stall (SPEC_NOTES §2.5: valid for
@@ -109,10 +109,10 @@ pub enum TrimError {
     AileronCannotHold { aileron_rad: f64, limit_rad: f64 },
     /// Even full fuel flow cannot supply the thrust needed.
     #[error(
-        "no equilibrium: thrust insufficient, {thrust_needed_n:.1} N needed but the engines give \
-         at most {max_thrust_n:.1} N at full power (fuel demand f = {fuel_demand:.6} would exceed 1)"
+        "no equilibrium: thrust insufficient, {thrust_needed_n:.1} N needed (drag + weight × sin γ2) \
+         but the engines give at most {max_thrust_n:.1} N at full power"
     )]
-    ThrustInsufficient { thrust_needed_n: f64, max_thrust_n: f64, fuel_demand: f64 },
+    ThrustInsufficient { thrust_needed_n: f64, max_thrust_n: f64 },
     /// Even at flight idle the engines give more thrust than needed (steep descent).
     #[error(
         "no equilibrium: too much thrust at idle, {thrust_needed_n:.1} N needed but the engines \
@@ -277,7 +277,7 @@ pub(crate) fn check_thrust(model: &FlightModel, state: &State, controls: &Contro
     let thrust_needed_n = thrust_at_n(model, state, controls, omega) - model.motion.mass_kg * airspeed_rate;
     if omega > 1.0 {
         let max_thrust_n = thrust_at_n(model, state, controls, 1.0);
-        return Err(TrimError::ThrustInsufficient { thrust_needed_n, max_thrust_n, fuel_demand: propulsion::fuel_flow_ratio(omega) });
+        return Err(TrimError::ThrustInsufficient { thrust_needed_n, max_thrust_n });
     }
     let least_speed = least_thrust_speed(model, state, controls, IDLE_SPEED, 1.0);
     let least_thrust_n = thrust_at_n(model, state, controls, least_speed);
