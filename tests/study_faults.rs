@@ -123,7 +123,7 @@ fn a_study_that_flies_no_sample_fails_with_one_line_and_writes_nothing() {
     let scene = untrimmable_study(&folder);
     let out = folder.join("out");
     let output = skyfleet(&["montecarlo", scene.to_str().unwrap(), "--samples", "4", "--no-plots", "--out", out.to_str().unwrap()]);
-    assert_input_error(&output, &[&format!("{}: none of the 4 samples could be flown (sample 0, trim_failed: cannot trim: no equilibrium: thrust insufficient", scene.display()), "no outcomes written"]);
+    assert_input_error(&output, &[&format!("{}: none of the 4 samples could be flown (sample 0, trim_failed: cannot trim: no equilibrium: alpha = 0.399552 rad needed, beyond the model's validity", scene.display()), "no outcomes written"]);
     assert_eq!(names(&folder), ["untrimmable.toml"], "no folder, no temporary folder");
 }
 
