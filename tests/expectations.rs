@@ -40,7 +40,7 @@ fn the_glide_names_its_ground_contact_time_in_the_summary_and_the_report() {
     assert_eq!(entries[0]["unit"], "s");
     assert!((entries[0]["measured"].as_f64().unwrap() - 385.08).abs() < 0.01);
     assert_eq!(entries[0]["passed"], true);
-    assert_eq!(entries[1]["signal"], "n_m");
+    assert_eq!(entries[1]["signal"], "north_m");
     assert!((entries[1]["measured"].as_f64().unwrap() - 50188.1).abs() < 1.0, "{}", entries[1]);
 }
 

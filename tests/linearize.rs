@@ -60,7 +60,7 @@ const SPEC7_B_LON: [[f64; 3]; 6] = [
 fn longitudinal_a_matches_spec7() {
     let (_, _, linear) = spec7();
     let lon = linear.longitudinal();
-    assert_eq!(lon.states, ["V_mps", "gamma2_rad", "q_radps", "alpha_rad", "h_m", "omega"]);
+    assert_eq!(lon.states, ["airspeed_mps", "flight_path_rad", "pitch_rate_radps", "alpha_rad", "altitude_m", "engine_speed"]);
     for (i, row) in SPEC7_A_LON.iter().enumerate() {
         for (j, &expected) in row.iter().enumerate() {
             // §7 prints 7 significant figures: 1e-5 relative is 20× its rounding.
@@ -73,7 +73,7 @@ fn longitudinal_a_matches_spec7() {
 fn longitudinal_b_matches_spec7() {
     let (_, _, linear) = spec7();
     let lon = linear.longitudinal();
-    assert_eq!(lon.inputs, ["f", "delta_T_rad", "delta_F_rad"]);
+    assert_eq!(lon.inputs, ["fuel_demand", "tail_rad", "flap_rad"]);
     for (i, row) in SPEC7_B_LON.iter().enumerate() {
         for (j, &expected) in row.iter().enumerate() {
             assert_close(&format!("B_lon[{i}][{j}]"), lon.b[(i, j)], expected, 1e-5, 1e-9);
@@ -118,7 +118,7 @@ fn longitudinal_eigenvalues_and_modes_match_spec7() {
 fn lateral_modes_are_roll_subsidence_and_two_neutral() {
     let (_, point, linear) = spec7();
     let lat = linear.lateral();
-    assert_eq!(lat.states, ["p_radps", "gamma1_rad", "gamma3_rad"]);
+    assert_eq!(lat.states, ["roll_rate_radps", "bank_rad", "heading_rad"]);
     let values = linear::eigenvalues(&lat.a);
     assert_close("roll", values[0].re, -3.392749, 1e-6, 0.0);
     assert!(values[1].norm() < 1e-12 && values[2].norm() < 1e-12, "{values:?}");
@@ -297,6 +297,6 @@ fn cli_linearize_json_and_csv_end_to_end() {
     let csv = run(&["--format", "csv"]);
     assert!(csv.status.success());
     let text = String::from_utf8_lossy(&csv.stdout);
-    assert!(text.starts_with("A_prime,V_mps,gamma1_rad"), "{}", &text[..80.min(text.len())]);
+    assert!(text.starts_with("A_prime,airspeed_mps,bank_rad"), "{}", &text[..80.min(text.len())]);
     assert!(text.contains("\nmodes,system,re_per_s"));
 }

@@ -81,7 +81,7 @@ coefficient = 0.5
 [[monte_carlo.outcome]]
 name = "max_pitch_rate"
 kind = "max"
-quantity = "q_radps"
+quantity = "pitch_rate_radps"
 
 [[monte_carlo.outcome]]
 name = "time_to_2_deg"
@@ -142,6 +142,21 @@ fn one_and_two_threads_write_identical_files() {
     for dir in [one, two] {
         let _ = std::fs::remove_dir_all(dir);
     }
+}
+
+#[test]
+fn an_old_state_symbol_names_the_same_outcome_quantity() {
+    // `q_radps`, the name outputs used before `pitch_rate_radps`, still selects q.
+    let small = STUDY.replace("samples = 300", "samples = 8").replace("fan_samples = 10", "fan_samples = 2");
+    let alias = small.replace("quantity = \"pitch_rate_radps\"", "quantity = \"q_radps\"");
+    assert_ne!(alias, small);
+    let (new, old) = (fly(&study(&small), 1, Shard::WHOLE), fly(&study(&alias), 1, Shard::WHOLE));
+    assert_eq!(new.outcome_names, old.outcome_names);
+    let column = new.outcome_names.iter().position(|n| n == "max_pitch_rate").unwrap();
+    let values = |results: &StudyResults| results.rows.iter().map(|row| row.outcomes[column]).collect::<Vec<_>>();
+    assert_eq!(values(&new).len(), 8);
+    assert!(values(&new).iter().all(|q| q.is_finite()), "{:?}", values(&new));
+    assert_eq!(values(&new), values(&old));
 }
 
 #[test]

@@ -82,7 +82,7 @@ fn every_shipped_scene_checks() {
 #[test]
 fn doublet_rings_at_the_short_period_frequency() {
     let (_, trace) = run_scene("doublet", &[]);
-    let q = column(&trace, "q_radps");
+    let q = column(&trace, "pitch_rate_radps");
     // After the doublet (ends at 4 s) q oscillates about 0 with ω_d = 1.046339 rad/s (§7).
     // ζ = 0.545 leaves two zero crossings before the slow modes' q (~1e-3 rad/s) takes
     // over; they are half a damped period apart. The phugoid's small q shifts the second
@@ -101,7 +101,7 @@ fn doublet_rings_at_the_short_period_frequency() {
 #[test]
 fn phugoid_period_matches_the_linear_model() {
     let (_, trace) = run_scene("phugoid", &[]);
-    let speed = column(&trace, "V_mps");
+    let speed = column(&trace, "airspeed_mps");
     let trim_speed = speed[0].1;
     let times = crossings(&speed, trim_speed, 20.0);
     assert!(times.len() >= 6, "{times:?}");
@@ -113,25 +113,25 @@ fn phugoid_period_matches_the_linear_model() {
 #[test]
 fn level_turn_heading_rate_is_g_tan_phi_over_v() {
     let (report, _) = run_scene("level_turn", &[]);
-    let v = final_state(&report, "V_mps");
+    let v = final_state(&report, "airspeed_mps");
     let expected_rate = G0_MPS2 * 30f64.to_radians().tan() / v;
-    let observed_rate = final_state(&report, "gamma3_rad") / 120.0;
+    let observed_rate = final_state(&report, "heading_rad") / 120.0;
     assert!((observed_rate / expected_rate - 1.0).abs() < 1e-7, "{observed_rate} vs {expected_rate}");
-    assert!((final_state(&report, "h_m") - 5000.0).abs() < 1e-5);
+    assert!((final_state(&report, "altitude_m") - 5000.0).abs() < 1e-5);
 }
 
 #[test]
 fn climb_reaches_10_km_and_turns_onto_090_within_the_autopilot_promise() {
     let (report, trace) = run_scene("climb_10km", &[]);
-    let altitude = final_state(&report, "h_m");
+    let altitude = final_state(&report, "altitude_m");
     assert!((altitude - 10_000.0).abs() < 5.0, "altitude {altitude}");
-    let heading = final_state(&report, "gamma3_rad").to_degrees();
+    let heading = final_state(&report, "heading_rad").to_degrees();
     assert!((heading - 90.0).abs() < 0.5, "heading {heading}");
     let atmosphere = environment::evaluate(altitude, &Default::default()).atmosphere;
-    let cas = airspeed::airspeeds(final_state(&report, "V_mps"), &atmosphere).calibrated_airspeed_mps;
+    let cas = airspeed::airspeeds(final_state(&report, "airspeed_mps"), &atmosphere).calibrated_airspeed_mps;
     assert!((cas - 130.0).abs() < 1.0, "CAS {cas}");
     // The climb keeps to the commanded 8 m/s within the loop's 10 % transient overshoot.
-    let h = column(&trace, "h_m");
+    let h = column(&trace, "altitude_m");
     let max_rate = h.windows(2).map(|w| (w[1].1 - w[0].1) / (w[1].0 - w[0].0)).fold(0.0, f64::max);
     assert!(max_rate < 8.8, "max climb rate {max_rate}");
     assert_eq!(report["event_counts"]["ground_contact"], 0);
@@ -176,14 +176,14 @@ fn idle_glide_reaches_the_ground_when_the_glide_ratio_says() {
     let predicted: f64 = points.windows(2).map(|w| (w[1].0 - w[0].0) * 0.5 * (1.0 / w[0].1 + 1.0 / w[1].1)).sum();
     // The start sits on the 3000 m equilibrium; the integral starts there too.
     assert!((contact_s / predicted - 1.0).abs() < 0.01, "contact at {contact_s} s, predicted {predicted} s");
-    assert_eq!(final_state(&report, "h_m"), 0.0);
+    assert_eq!(final_state(&report, "altitude_m"), 0.0);
 }
 
 #[test]
 fn aileron_roll_reaches_the_steady_roll_rate_and_rolls_a_full_turn() {
     let (report, trace) = run_scene("aileron_roll", &[]);
-    let p = column(&trace, "p_radps");
-    let speed = column(&trace, "V_mps");
+    let p = column(&trace, "roll_rate_radps");
+    let speed = column(&trace, "airspeed_mps");
     let peak = p.iter().map(|(_, v)| *v).fold(f64::MIN, f64::max);
     // §5.9/§8-I11: p′_ss = α_δ δ_A ΔI1/I2(1) = 0.0770483608 for 10° (δ_A < 0 rolls right,
     // p > 0), independent of V and Q; p = 2V p′/b. The aircraft speeds up while inverted, so
@@ -191,7 +191,7 @@ fn aileron_roll_reaches_the_steady_roll_rate_and_rolls_a_full_turn() {
     let span_m = (8.0f64 * 95.0).sqrt();
     let reduced_peak = p.iter().zip(&speed).map(|((_, p), (_, v))| p * span_m / (2.0 * v)).fold(f64::MIN, f64::max);
     assert!((reduced_peak / 0.0770483608 - 1.0).abs() < 0.005, "peak reduced roll rate {reduced_peak}");
-    let bank = final_state(&report, "gamma1_rad");
+    let bank = final_state(&report, "bank_rad");
     assert!((bank - 2.0 * std::f64::consts::PI).abs() < 0.1, "bank after the roll {bank}");
     // One time constant after the pulse (t = 6.845 + 0.295 s) the rate is down to ~1/e.
     let after = p.iter().find(|(t, _)| *t >= 6.845 + 0.2947).map(|(_, v)| *v).unwrap();

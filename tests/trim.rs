@@ -318,15 +318,15 @@ fn cli_trim_json_end_to_end() {
     for (key, expected) in [
         ("alpha_rad", 0.0448622163),
         ("tail_rad", -0.00704650395),
-        ("fuel_input", 0.663622227),
-        ("omega", 0.859842595),
+        ("fuel_demand", 0.663622227),
+        ("engine_speed", 0.859842595),
         ("thrust_n", 31824.3155),
         ("drag_n", 31824.3155),
     ] {
         assert_rel(key, json[key].as_f64().unwrap_or(f64::NAN), expected, 1e-6);
     }
     assert!(json["residual_norm"].as_f64().is_some_and(|r| r < 1e-9));
-    assert!(json["state"]["V_mps"].is_number() && json["controls"]["delta_T_rad"].is_number());
+    assert!(json["state"]["airspeed_mps"].is_number() && json["controls"]["tail_rad"].is_number());
     // Degrees on the command line only: --bank 30 is the §6 turn.
     let turn = run_cli(&["trim", "--aircraft", &path, "--altitude", "5000", "--mach", "0.6", "--bank", "30", "--json"]);
     let json: serde_json::Value = serde_json::from_slice(&turn.stdout).expect("JSON");

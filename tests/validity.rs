@@ -72,7 +72,7 @@ fn above_the_ceiling_stops_the_aircraft_and_the_rest_fly_on() {
     let stopped_s = zoom["status_time_s"].as_f64().unwrap();
     // V sin γ2 ≈ 85 m/s from 19 900 m to 20 063.1 m: about 2.09 s.
     assert!((2.0..2.2).contains(&stopped_s), "stopped at {stopped_s} s");
-    let frozen_h = zoom["state"]["h_m"].as_f64().unwrap();
+    let frozen_h = zoom["state"]["altitude_m"].as_f64().unwrap();
     assert!(frozen_h <= ceiling_m && frozen_h > ceiling_m - 1.0, "frozen at h = {frozen_h} m, ceiling {ceiling_m} m");
     assert_eq!(events(&report), vec![(1, "above_ceiling".to_string(), stopped_s)]);
     assert_eq!(report["final"][0]["status"], "flying");

@@ -55,13 +55,16 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 
 def trim(aircraft: PathLike, altitude_m: float, **condition: Unpack[Condition]) -> Dict[str, Any]:
-    """The equilibrium of an aircraft (a TOML file) at an altitude and one speed.
+    """The equilibrium of an aircraft at an altitude and one speed.
+
+    ``aircraft`` is a TOML file or the name of a built-in aircraft (``"transport"``,
+    ``"bizjet"``).
 
     Keywords (the stubs list them): exactly one of ``mach``, ``tas_mps``, ``cas_mps``,
     ``eas_mps``; a coordinated turn by ``bank_deg`` (> 0 right) or ``turn_rate_degps``;
     ``flight_path_deg`` (> 0 climbs, default 0), ``flap_deg`` (0), ``geopotential`` (read
     ``altitude_m`` as geopotential, False). Returns the dict of ``skyfleet trim --json``: SI
-    scalars (``alpha_rad``, ``tail_rad``, ``omega``, ``thrust_n`` …), ``iterations``, and
+    scalars (``alpha_rad``, ``tail_rad``, ``engine_speed``, ``thrust_n`` …), ``iterations``, and
     ``state`` / ``controls`` by name.
     """
     return _skyfleet.solve_condition("trim", os.fspath(aircraft), float(altitude_m), **condition)

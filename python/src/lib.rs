@@ -24,7 +24,8 @@ use skyfleet::analysis::trim::{Condition, trim_json};
 use skyfleet::analysis::{check_threads, load_study};
 use skyfleet::model::airspeed::SpeedSpec;
 use skyfleet::model::environment::TropopausePressure;
-use skyfleet::model::state::{CONTROL_COUNT, CONTROL_NAMES, STATE_COUNT, STATE_NAMES};
+use skyfleet::model::fields::{CONTROL_FIELDS, STATE_FIELDS};
+use skyfleet::model::state::{CONTROL_COUNT, STATE_COUNT};
 use skyfleet::model::Controls;
 use skyfleet::montecarlo::study::status_name;
 use skyfleet::montecarlo::{RunOptions, Shard, analysis_plots, plots};
@@ -415,8 +416,8 @@ fn _testing_panic(py: Python<'_>, message: String, detached: bool) -> PyResult<(
 fn _skyfleet(module: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = module.py();
     module.add("SkyfleetError", py.get_type::<SkyfleetError>())?;
-    module.add("STATE_NAMES", STATE_NAMES.to_vec())?;
-    module.add("CONTROL_NAMES", CONTROL_NAMES.to_vec())?;
+    module.add("STATE_NAMES", STATE_FIELDS.to_vec())?;
+    module.add("CONTROL_NAMES", CONTROL_FIELDS.to_vec())?;
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     module.add_function(wrap_pyfunction!(solve_condition, module)?)?;
     module.add_function(wrap_pyfunction!(atmosphere, module)?)?;

@@ -73,7 +73,7 @@ def test_set_controls_closes_the_loop_from_python():
     fleet.step(200)
     held.step(200)
     assert np.array_equal(fleet.states()[:8], held.states()[:8])
-    speed = skyfleet.STATE_NAMES.index("V_mps")
+    speed = skyfleet.STATE_NAMES.index("airspeed_mps")
     assert np.all(fleet.states()[8:, speed] > held.states()[8:, speed])
 
 

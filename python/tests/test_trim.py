@@ -26,7 +26,7 @@ def test_trim_equals_the_cli_json_to_the_last_bit(aircraft, altitude_m, kwargs, 
     cli = json.loads(run_cli("trim", "--aircraft", aircraft, "--altitude", altitude_m, *flags, "--json").stdout)
     python = skyfleet.trim(aircraft, altitude_m=altitude_m, **kwargs)
     assert list(python) == list(cli)
-    for key in ("alpha_rad", "tail_rad", "omega", "thrust_n", "residual_norm"):
+    for key in ("alpha_rad", "tail_rad", "engine_speed", "thrust_n", "residual_norm"):
         assert isinstance(python[key], float) and python[key] == cli[key], key
     assert python == cli
 
@@ -81,3 +81,4 @@ def test_linearize_matrices_and_modes_equal_the_cli_json():
             assert py_mode["damping_ratio"] == cli_mode["damping_ratio"]
     names = [m["name"] for m in python["modes"]["longitudinal"]]
     assert "short period" in names and "phugoid" in names, names
+

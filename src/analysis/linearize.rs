@@ -7,7 +7,7 @@ use serde_json::{Map, Value, json};
 
 use super::trim::{Trimmed, trim_json};
 use crate::linear::{self, INTERFACE_NAMES, LinearModel, Mode, OUTPUT_NAMES, StateSpace};
-use crate::model::state::{CONTROL_NAMES, STATE_NAMES};
+use crate::model::fields::{CONTROL_FIELDS, STATE_FIELDS};
 
 /// The linearisation about a trim: the full model, its longitudinal and lateral parts, and
 /// the modes of each (longitudinal, lateral, full).
@@ -43,7 +43,7 @@ impl Linearized {
     /// The matrices in print order.
     pub fn named_matrices(&self) -> Vec<Named<'_>> {
         let (linear, lon, lat) = (&self.linear, &self.longitudinal, &self.lateral);
-        let (x, u, v, y) = (STATE_NAMES.to_vec(), CONTROL_NAMES.to_vec(), INTERFACE_NAMES.to_vec(), OUTPUT_NAMES.to_vec());
+        let (x, u, v, y) = (STATE_FIELDS.to_vec(), CONTROL_FIELDS.to_vec(), INTERFACE_NAMES.to_vec(), OUTPUT_NAMES.to_vec());
         vec![
             Named { name: "A_prime", rows: x.clone(), columns: x.clone(), values: &linear.a_prime },
             Named { name: "B_prime", rows: x.clone(), columns: u.clone(), values: &linear.b_prime },
@@ -76,7 +76,7 @@ impl Linearized {
             .collect();
         json!({
             "trim": trim_json(&trimmed.definition.name, &trimmed.point),
-            "states": STATE_NAMES, "inputs": CONTROL_NAMES, "interface": INTERFACE_NAMES, "outputs": OUTPUT_NAMES,
+            "states": STATE_FIELDS, "inputs": CONTROL_FIELDS, "interface": INTERFACE_NAMES, "outputs": OUTPUT_NAMES,
             "matrices": matrix_values,
             "eigenvalues": {
                 "longitudinal": eigenvalues_json(&self.longitudinal),

@@ -7,7 +7,7 @@ use serde_json::{Map, Value, json};
 
 use super::AnalysisError;
 use crate::model::airspeed::SpeedSpec;
-use crate::model::state::{CONTROL_NAMES, STATE_NAMES};
+use crate::model::fields::{CONTROL_FIELDS, STATE_FIELDS};
 use crate::model::scene::load_aircraft_definition;
 use crate::model::{AircraftDefinition, FlightModel, environment};
 use crate::trim::{self, Manoeuvre, TrimError, TrimPoint, TrimRequest};
@@ -93,8 +93,8 @@ pub fn trim_fields(point: &TrimPoint) -> Vec<(&'static str, f64)> {
         ("pitch_rate_radps", point.state.pitch_rate_radps),
         ("turn_rate_radps", point.turn_rate_radps),
         ("climb_rate_mps", point.climb_rate_mps),
-        ("fuel_input", point.fuel_input),
-        ("omega", point.omega),
+        ("fuel_demand", point.fuel_input),
+        ("engine_speed", point.omega),
         ("shaft_speed_rpm", point.shaft_speed_rpm),
         ("fuel_flow_kgps", point.fuel_flow_kgps),
         ("thrust_n", point.thrust_n),
@@ -123,7 +123,7 @@ pub fn trim_json(aircraft: &str, point: &TrimPoint) -> Value {
         object.insert(name.into(), json!(value));
     }
     object.insert("iterations".into(), json!(point.iterations));
-    object.insert("state".into(), named(&STATE_NAMES, &point.state.to_array()));
-    object.insert("controls".into(), named(&CONTROL_NAMES, &point.controls.to_array()));
+    object.insert("state".into(), named(&STATE_FIELDS, &point.state.to_array()));
+    object.insert("controls".into(), named(&CONTROL_FIELDS, &point.controls.to_array()));
     Value::Object(object)
 }

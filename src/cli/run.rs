@@ -396,7 +396,7 @@ impl Summary {
 }
 
 fn state_json(state: &crate::model::State) -> serde_json::Value {
-    let names = crate::model::state::STATE_NAMES;
+    let names = crate::model::fields::STATE_FIELDS;
     let values = state.to_array();
     names.iter().zip(values).map(|(name, value)| (name.to_string(), serde_json::json!(value))).collect::<serde_json::Map<_, _>>().into()
 }
@@ -428,7 +428,7 @@ impl Trace {
     }
 
     fn write(&self, path: &Path) -> Result<(), CliError> {
-        let header = format!("t_s,id,{},status", crate::model::state::STATE_NAMES.join(","));
+        let header = format!("t_s,id,{},status", crate::model::fields::STATE_FIELDS.join(","));
         let text = std::iter::once(header).chain(self.rows.iter().cloned()).collect::<Vec<_>>().join("\n") + "\n";
         Ok(crate::whole_file::write_whole(path, text.as_bytes())?)
     }

@@ -16,7 +16,7 @@
 //!
 //! One derivative evaluation is [`FlightModel::derivative`] (`flight_model.rs`): it calls the
 //! blocks in the order of SPEC_NOTES §4. The aircraft's constants are [`aircraft`], x and u
-//! are [`state`].
+//! are [`state`], their names in every output and input [`fields`].
 //!
 //! **Around the blocks**, each depending only on the modules listed before it:
 //! - [`maths`]: the deterministic sin, cos, exp, ln and the vector-lane kernels.
@@ -40,6 +40,7 @@ pub mod flight_model;
 pub mod motion;
 pub mod propulsion;
 pub mod state;
+pub mod fields;
 pub mod thrust_lapse;
 
 pub mod validity;

@@ -9,7 +9,7 @@ use super::spec::{OutcomeKind, OutcomeSpec};
 use crate::pilot::ControlPlan;
 use crate::pilot::autopilot::AutopilotTargets;
 use crate::model::State;
-use crate::model::state::STATE_NAMES;
+use crate::model::fields::{STATE_FIELDS, state_index};
 use crate::systems::EventKind;
 use crate::systems::FleetEvent;
 use crate::montecarlo::tracker::{OutcomeTracker, Watch, WatchKind};
@@ -144,7 +144,7 @@ impl OutcomeSet {
             let result = tracker.watches[3 + k].result;
             match d.watch.kind {
                 WatchKind::Heading => result,
-                WatchKind::Max(i) | WatchKind::Min(i) if STATE_NAMES[i].ends_with("_rad") => result.to_degrees(),
+                WatchKind::Max(i) | WatchKind::Min(i) if STATE_FIELDS[i].ends_with("_rad") => result.to_degrees(),
                 _ => result,
             }
         });
@@ -152,8 +152,8 @@ impl OutcomeSet {
     }
 }
 
-/// Declared outcome names: state variables by their `STATE_NAMES`, radians reported in
-/// degrees. Errors name the key (`.tolerance`, `.after_s`, or "" for the entry) and why.
+/// Declared outcome names: state variables by their field names (`STATE_FIELDS`; the old
+/// symbols such as `h_m` as aliases), radians reported in degrees. Errors name the key (`.tolerance`, `.after_s`, or "" for the entry) and why.
 fn resolve_declared(spec: &OutcomeSpec) -> Result<Declared, (&'static str, String)> {
     if let Some(tolerance) = spec.tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
         return Err((".tolerance", format!("tolerance = {tolerance:?} must be a positive finite number (in the unit of `value`)")));
@@ -181,10 +181,7 @@ fn resolve_watch(spec: &OutcomeSpec) -> Result<Declared, String> {
         ),
         OutcomeKind::Max | OutcomeKind::Min => {
             let quantity = spec.quantity.as_deref().ok_or("a max or min outcome needs `quantity`, a state name")?;
-            let index = STATE_NAMES
-                .iter()
-                .position(|n| *n == quantity)
-                .ok_or_else(|| format!("no state `{quantity}`; states: {}", STATE_NAMES.join(", ")))?;
+            let index = state_index(quantity).ok_or_else(|| format!("no state `{quantity}`; states: {}", STATE_FIELDS.join(", ")))?;
             Watch::extreme(if spec.kind == OutcomeKind::Max { WatchKind::Max(index) } else { WatchKind::Min(index) })
         }
     };

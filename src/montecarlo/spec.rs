@@ -130,7 +130,8 @@ pub enum OutcomeKind {
     TimeToAirspeed,
     /// First time |wrap(ψ − value)| ≤ tolerance (degrees).
     TimeToHeading,
-    /// Largest value of a state variable (`quantity`, a name of `STATE_NAMES`).
+    /// Largest value of a state variable (`quantity`, a name of `STATE_FIELDS`; an old symbol
+    /// such as `h_m` is read as its field).
     Max,
     /// Smallest value of a state variable.
     Min,

@@ -30,7 +30,8 @@ use nalgebra::DMatrix;
 
 pub use crate::motion::INTERFACE_NAMES;
 use crate::motion::INTERFACE_COUNT;
-use crate::state::{CONTROL_COUNT, CONTROL_NAMES, STATE_COUNT, STATE_NAMES};
+use crate::fields::{CONTROL_FIELDS, STATE_FIELDS};
+use crate::state::{CONTROL_COUNT, STATE_COUNT};
 use crate::{Controls, FlightModel, Interface, Physics, State};
 use crate::trim::TrimPoint;
 
@@ -38,8 +39,8 @@ use crate::trim::TrimPoint;
 pub const OUTPUT_COUNT: usize = 14;
 /// Names of the outputs y, in the order of the rows of C and D.
 pub const OUTPUT_NAMES: [&str; OUTPUT_COUNT] = [
-    "V_mps", "h_m", "alpha_rad", "alpha_dot_radps", "p_radps", "q_radps", "mach", "qbar_pa", "L_n", "D_n", "M_nm",
-    "K_nm", "N_n", "fuel_flow_kgps",
+    "airspeed_mps", "altitude_m", "alpha_rad", "alpha_dot_radps", "roll_rate_radps", "pitch_rate_radps", "mach",
+    "qbar_pa", "L_n", "D_n", "M_nm", "K_nm", "N_n", "fuel_flow_kgps",
 ];
 
 /// Indices of the longitudinal states x_lon = [V, γ2, q, α, h, ω] in x.
@@ -110,8 +111,8 @@ impl LinearModel {
     /// The full 11-state system (A′, B′).
     pub fn full(&self) -> StateSpace {
         StateSpace {
-            states: STATE_NAMES.to_vec(),
-            inputs: CONTROL_NAMES.to_vec(),
+            states: STATE_FIELDS.to_vec(),
+            inputs: CONTROL_FIELDS.to_vec(),
             a: self.a_prime.clone(),
             b: self.b_prime.clone(),
         }

@@ -52,9 +52,9 @@ pub struct Mode {
 /// Scale that makes a state's eigenvector entry comparable with the others.
 fn state_scale(name: &str, reference_speed_mps: f64) -> f64 {
     match name {
-        "V_mps" => reference_speed_mps,
-        "h_m" => HEIGHT_SCALE_M,
-        "e_m" | "n_m" => 1e9,
+        "airspeed_mps" => reference_speed_mps,
+        "altitude_m" => HEIGHT_SCALE_M,
+        "east_m" | "north_m" => 1e9,
         _ => 1.0,
     }
 }
@@ -91,16 +91,16 @@ fn scaled_magnitude(entries: &[Complex<f64>], states: &[&str], name: &str, scale
 fn mode_name(is_pair: bool, dominant: &str, entries: &[Complex<f64>], states: &[&str], scales: &[f64]) -> String {
     if is_pair {
         let alpha = scaled_magnitude(entries, states, "alpha_rad", scales);
-        let speed = scaled_magnitude(entries, states, "V_mps", scales);
+        let speed = scaled_magnitude(entries, states, "airspeed_mps", scales);
         return if alpha > speed { "short period" } else { "phugoid" }.to_string();
     }
     match dominant {
-        "omega" => "engine lag",
-        "p_radps" => "roll subsidence",
-        "h_m" => "height mode",
-        "V_mps" => "speed subsidence",
-        "alpha_rad" | "q_radps" => "pitch subsidence",
-        "gamma2_rad" => "flight-path subsidence",
+        "engine_speed" => "engine lag",
+        "roll_rate_radps" => "roll subsidence",
+        "altitude_m" => "height mode",
+        "airspeed_mps" => "speed subsidence",
+        "alpha_rad" | "pitch_rate_radps" => "pitch subsidence",
+        "flight_path_rad" => "flight-path subsidence",
         other => return format!("real mode ({other})"),
     }
     .to_string()
@@ -127,10 +127,10 @@ fn nonzero_mode(space: &StateSpace, lambda: Complex<f64>, is_pair: bool, scales:
 
 fn neutral_label(state: &str) -> String {
     match state {
-        "gamma1_rad" => "neutral bank".to_string(),
-        "gamma3_rad" => "neutral heading".to_string(),
-        "e_m" => "neutral east position".to_string(),
-        "n_m" => "neutral north position".to_string(),
+        "bank_rad" => "neutral bank".to_string(),
+        "heading_rad" => "neutral heading".to_string(),
+        "east_m" => "neutral east position".to_string(),
+        "north_m" => "neutral north position".to_string(),
         other => format!("neutral {other}"),
     }
 }

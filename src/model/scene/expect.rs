@@ -8,7 +8,7 @@ use super::error::{KeyPath, nearest};
 /// the two modules do not import each other).
 pub type Invalid = (KeyPath, String);
 use crate::aircraft::Range;
-use crate::state::STATE_NAMES;
+use crate::fields::{STATE_FIELDS, STATE_SYMBOLS, canonical_state, state_index};
 
 /// Names of the events an `event_time` can wait for (the engine's event kinds).
 pub const EVENT_NAMES: [&str; 8] = [
@@ -73,8 +73,9 @@ pub struct Expectation {
     #[serde(default)]
     pub name: Option<String>,
     pub quantity: Quantity,
-    /// A state field (`V_mps`, `h_m`, …); every quantity but `event_time` needs one.
-    #[serde(default)]
+    /// A state field (`airspeed_mps`, `altitude_m`, …, [`STATE_FIELDS`]); every quantity
+    /// but `event_time` needs one. An old symbol (`V_mps`, `h_m`, …) is read as its field.
+    #[serde(default, deserialize_with = "field_name")]
     pub signal: Option<String>,
     /// The aircraft id measured.
     #[serde(default)]
@@ -105,6 +106,12 @@ fn first() -> usize {
     1
 }
 
+/// `signal` as its field name: an old symbol (`h_m`) becomes its field (`altitude_m`), so
+/// labels and reports name it as every other output does.
+fn field_name<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Option<String>, D::Error> {
+    Ok(Option::<String>::deserialize(deserializer)?.map(|name| canonical_state(&name)))
+}
+
 impl Expectation {
     /// The label of the summary line.
     pub fn label(&self) -> String {
@@ -118,7 +125,7 @@ impl Expectation {
 
     /// The index of `signal` in the state, when it names a field.
     pub fn signal_index(&self) -> Option<usize> {
-        self.signal.as_ref().and_then(|signal| STATE_NAMES.iter().position(|name| name == signal))
+        self.signal.as_deref().and_then(state_index)
     }
 
     /// The unit of the measured value (`s`, `m/s`, `rad/s`, …; empty when none).
@@ -189,13 +196,19 @@ fn signal(expectation: &Expectation, at: &KeyPath, quantity: &str) -> Result<(),
     match (&expectation.signal, expectation.quantity) {
         (Some(_), Quantity::EventTime) => Err(invalid(&at.key("signal"), "is not used by quantity = \"event_time\"; remove it")),
         (None, Quantity::EventTime) => Ok(()),
-        (None, _) => Err(invalid(at, format!("quantity = \"{quantity}\" needs `signal`, one of {}", STATE_NAMES.join(", ")))),
+        (None, _) => Err(invalid(at, format!("quantity = \"{quantity}\" needs `signal`, one of {}", STATE_FIELDS.join(", ")))),
         (Some(_), _) if expectation.signal_index().is_some() => Ok(()),
         (Some(name), _) => {
-            let hint = nearest(name, STATE_NAMES).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
-            Err(invalid(&at.key("signal"), format!("`{name}` is not a state field (one of {}){hint}", STATE_NAMES.join(", "))))
+            let hint = nearest_field(name).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
+            Err(invalid(&at.key("signal"), format!("`{name}` is not a state field (one of {}){hint}", STATE_FIELDS.join(", "))))
         }
     }
+}
+
+/// The field nearest to a misspelt name, or the field of the nearest old symbol (`V_mp` →
+/// `airspeed_mps`).
+fn nearest_field(name: &str) -> Option<&'static str> {
+    nearest(name, STATE_FIELDS).or_else(|| nearest(name, STATE_SYMBOLS).and_then(state_index).map(|index| STATE_FIELDS[index]))
 }
 
 fn event(expectation: &Expectation, at: &KeyPath, quantity: &str) -> Result<(), Invalid> {
