@@ -82,3 +82,39 @@ def test_linearize_matrices_and_modes_equal_the_cli_json():
     names = [m["name"] for m in python["modes"]["longitudinal"]]
     assert "short period" in names and "phugoid" in names, names
 
+
+def rel(name, value, expected, tolerance):
+    """|value − expected| ≤ tolerance · |expected| (SPEC_NOTES §5: rel 1e-6 through a solver)."""
+    assert isinstance(value, float), name
+    assert abs(value - expected) <= tolerance * abs(expected), f"{name}: {value!r}, SPEC_NOTES §6 {expected!r}"
+
+
+def test_trim_of_the_builtin_transport_by_name_is_the_spec6_level_trim():
+    # SPEC_NOTES §6 (g = g0): 5000 m geometric, M 0.6. The same values tests/trim.rs asserts.
+    point = skyfleet.trim(aircraft="transport", altitude_m=5000.0, mach=0.6)
+    assert point["aircraft"] == "transport"
+    rel("V", point["true_airspeed_mps"], 192.327244, 1e-8)
+    rel("Q", point["dynamic_pressure_pa"], 13620.1621, 1e-8)
+    rel("alpha", point["alpha_rad"], 0.0448622163, 1e-6)
+    rel("tail", point["tail_rad"], -0.00704650395, 1e-6)
+    rel("omega", point["engine_speed"], 0.859842595, 1e-6)
+    rel("f", point["fuel_demand"], 0.663622227, 1e-6)
+    rel("D", point["drag_n"], 31824.3155, 1e-6)
+    rel("N", point["thrust_n"], 31824.3155, 1e-6)
+    rel("W", point["weight_n"], 392266.0, 1e-9)
+    rel("L", point["lift_n"], 392266.0, 1e-9)
+    rel("C_L", point["lift_coefficient"], 0.303162016, 1e-6)
+    rel("C_D", point["drag_coefficient"], 0.0245953604, 1e-6)
+    rel("C_LW", point["wing_lift_coefficient"], 0.272845814, 1e-6)
+    rel("C_LT", point["tail_lift_coefficient"], 0.120001631, 1e-6)
+    rel("Omega", point["shaft_speed_rpm"], 7289.483, 1e-6)
+    rel("fuel flow", point["fuel_flow_kgps"], 3 * 0.300098509, 1e-6)
+    assert point["residual_norm"] < 1e-9
+    # Level, wings level, unaccelerated: the state the trim reports.
+    state = point["state"]
+    assert state["altitude_m"] == 5000.0
+    assert state["bank_rad"] == 0.0 and state["flight_path_rad"] == 0.0 and state["pitch_rate_radps"] == 0.0
+    assert state["airspeed_mps"] == point["true_airspeed_mps"] and state["alpha_rad"] == point["alpha_rad"]
+    # By name or by the shipped file: the same aircraft, the same trim to the last bit.
+    by_file = skyfleet.trim(TRANSPORT, altitude_m=5000.0, mach=0.6)
+    assert {k: v for k, v in point.items() if k != "aircraft"} == {k: v for k, v in by_file.items() if k != "aircraft"}
