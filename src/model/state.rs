@@ -13,13 +13,7 @@ pub const STATE_COUNT: usize = 11;
 /// Number of inputs in u.
 pub const CONTROL_COUNT: usize = 4;
 
-/// Names of the states in x order, with units, for tables and CSV headers.
-pub const STATE_NAMES: [&str; STATE_COUNT] = [
-    "V_mps", "gamma1_rad", "gamma2_rad", "gamma3_rad", "p_radps", "q_radps", "alpha_rad", "e_m", "n_m",
-    "h_m", "omega",
-];
-/// Names of the inputs in u order.
-pub const CONTROL_NAMES: [&str; CONTROL_COUNT] = ["f", "delta_T_rad", "delta_A_rad", "delta_F_rad"];
+// The names of x's and u's fields in outputs and inputs: `crate::fields`.
 
 /// The state x. The same layout holds the derivative ẋ (each field then per second).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
