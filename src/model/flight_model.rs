@@ -11,7 +11,7 @@ use super::motion::{self, FlightPathTrig, Interface, MotionConstants};
 use super::propulsion::{self, EngineConstants, PropulsionInputs, PropulsionOutputs, ThrustKind};
 use super::state::{Controls, State};
 use crate::maths::lanes::{LANES, LaneKernel};
-use crate::maths::{F64s, Real};
+use crate::maths::{F64s, Gather, Real};
 
 /// One aircraft, ready to evaluate: the definition's numbers with every state-independent
 /// quantity precomputed. `FlightModel<F64s>` is a batch of [`LANES`] aircraft that share
@@ -136,9 +136,9 @@ impl FlightModel<F64s> {
         }
         Some(FlightModel {
             environment: models[0].environment,
-            engine: EngineConstants::gather(models.map(|model| &model.engine)),
-            aero: AeroConstants::gather(models.map(|model| &model.aero)),
-            motion: MotionConstants::gather(models.map(|model| &model.motion)),
+            engine: Gather::gather(models.map(|model| &model.engine)),
+            aero: Gather::gather(models.map(|model| &model.aero)),
+            motion: Gather::gather(models.map(|model| &model.motion)),
         })
     }
 }

@@ -4,7 +4,7 @@
 //! Sign conventions of SPEC_NOTES §1: γ2 > 0 climbs, γ1 > 0 is right wing down, h is up.
 
 use super::aircraft::BankKinematics;
-use crate::maths::{F64s, Real, lanes::LANES};
+use crate::maths::Real;
 use super::propulsion::{self, EngineConstants};
 use super::state::State;
 
@@ -68,22 +68,10 @@ pub struct MotionConstants<R = f64> {
     inverse_pitch_inertia: R,
 }
 
-impl MotionConstants<F64s> {
-    /// The mass properties of a batch, one aircraft per lane; they share the bank kinematics.
-    #[inline(always)]
-    pub fn gather(constants: [&MotionConstants; LANES]) -> Self {
-        let lanes = |value: fn(&MotionConstants) -> f64| F64s::from_fn(|lane| value(constants[lane]));
-        MotionConstants {
-            mass_kg: lanes(|c| c.mass_kg),
-            roll_inertia_kgm2: lanes(|c| c.roll_inertia_kgm2),
-            pitch_inertia_kgm2: lanes(|c| c.pitch_inertia_kgm2),
-            bank_kinematics: constants[0].bank_kinematics,
-            inverse_mass: lanes(|c| c.inverse_mass),
-            inverse_roll_inertia: lanes(|c| c.inverse_roll_inertia),
-            inverse_pitch_inertia: lanes(|c| c.inverse_pitch_inertia),
-        }
-    }
-}
+// The mass properties of a batch, one aircraft per lane; they share the bank kinematics.
+crate::lane_gather!(MotionConstants {
+    mass_kg, roll_inertia_kgm2, pitch_inertia_kgm2, inverse_mass, inverse_roll_inertia, inverse_pitch_inertia,
+} shared { bank_kinematics });
 
 impl MotionConstants {
     pub fn new(mass_kg: f64, roll_inertia_kgm2: f64, pitch_inertia_kgm2: f64, bank_kinematics: BankKinematics) -> Self {

@@ -7,7 +7,7 @@
 
 use super::environment::A0_MPS;
 use super::thrust_lapse::{self, LapseVariant};
-use crate::maths::{F64s, Real, lanes::LANES};
+use crate::maths::Real;
 
 /// Flight-idle referred speed (SPEC_NOTES §2.3 decision: the model is valid for ω ≥ 0.325).
 pub const IDLE_SPEED: f64 = 0.325;
@@ -125,28 +125,11 @@ impl<R> EngineConstants<R> {
     }
 }
 
-impl EngineConstants<F64s> {
-    /// The engines of a batch, one per lane; they share a thrust model.
-    #[inline(always)]
-    pub fn gather(engines: [&EngineConstants; LANES]) -> Self {
-        let lanes = |value: fn(&EngineConstants) -> f64| F64s::from_fn(|lane| value(engines[lane]));
-        EngineConstants {
-            thrust_kind: engines[0].thrust_kind,
-            count: lanes(|e| e.count),
-            max_gross_thrust_n: lanes(|e| e.max_gross_thrust_n),
-            max_mass_flow_kgps: lanes(|e| e.max_mass_flow_kgps),
-            max_fuel_flow_kgps: lanes(|e| e.max_fuel_flow_kgps),
-            max_speed_rpm: lanes(|e| e.max_speed_rpm),
-            time_constant_s: lanes(|e| e.time_constant_s),
-            rate_limit_per_s: lanes(|e| e.rate_limit_per_s),
-            bypass_ratio: lanes(|e| e.bypass_ratio),
-            lapse_k1: lanes(|e| e.lapse_k1),
-            lapse_k2: lanes(|e| e.lapse_k2),
-            howe_base_mg_per_ns: lanes(|e| e.howe_base_mg_per_ns),
-            howe_mach_factor: lanes(|e| e.howe_mach_factor),
-        }
-    }
-}
+// The engines of a batch, one per lane; they share a thrust model.
+crate::lane_gather!(EngineConstants {
+    count, max_gross_thrust_n, max_mass_flow_kgps, max_fuel_flow_kgps, max_speed_rpm, time_constant_s,
+    rate_limit_per_s, bypass_ratio, lapse_k1, lapse_k2, howe_base_mg_per_ns, howe_mach_factor,
+} shared { thrust_kind });
 
 /// Eq 1.24: nondimensional referred intake mass flow q = 1.10ω − 0.10.
 #[inline(always)]

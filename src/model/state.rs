@@ -87,6 +87,15 @@ impl<R: Real> State<R> {
         }
     }
 
+    /// Set where every component is finite in every type it is recorded as (the fleet
+    /// snapshot's float32 columns among them): within ±3.4·10³⁸, and so not NaN or infinite.
+    #[inline(always)]
+    pub fn recordable(&self) -> R::Mask {
+        let float32_max = R::splat(f64::from(f32::MAX));
+        let [first, rest @ ..] = self.to_array().map(|value| value.abs().le(float32_max));
+        rest.into_iter().fold(first, |all, recordable| all & recordable)
+    }
+
     /// self + scale · rate, componentwise (one integrator stage).
     #[inline(always)]
     pub fn add_scaled(&self, rate: &Self, scale: f64) -> Self {
@@ -118,11 +127,10 @@ impl State {
         self.to_array().iter().all(|v| v.is_finite())
     }
 
-    /// True when every component is finite in every type it is recorded as (the fleet
-    /// snapshot's float32 columns among them): within ±3.4·10³⁸, and so not NaN or infinite.
+    /// True when every component is finite in every type it is recorded as: [`State::recordable`].
     #[inline]
     pub fn is_recordable(&self) -> bool {
-        self.to_array().iter().all(|value| value.abs() <= f64::from(f32::MAX))
+        self.recordable()
     }
 }
 
@@ -140,19 +148,8 @@ pub struct Controls<R = f64> {
     pub flap_rad: R,
 }
 
-impl Controls<F64s> {
-    /// The controls of a batch, one per lane.
-    #[inline(always)]
-    pub fn gather(controls: [&Controls; LANES]) -> Self {
-        let lanes = |value: fn(&Controls) -> f64| F64s::from_fn(|lane| value(controls[lane]));
-        Controls {
-            fuel_demand: lanes(|u| u.fuel_demand),
-            tail_rad: lanes(|u| u.tail_rad),
-            aileron_rad: lanes(|u| u.aileron_rad),
-            flap_rad: lanes(|u| u.flap_rad),
-        }
-    }
-}
+// The controls of a batch, one per lane.
+crate::lane_gather!(Controls { fuel_demand, tail_rad, aileron_rad, flap_rad });
 
 impl Controls {
     /// u as an array in the chapter's order.

@@ -8,7 +8,7 @@
 
 use crate::pilot::{self, Pilot};
 use crate::integrator::{self, Integrator};
-use crate::maths::{F64s, Real};
+use crate::maths::{F64s, Gather, Real};
 use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
 use crate::environment::{self, AltitudeTerms, MAX_GEOPOTENTIAL_M};
 use crate::propulsion::IDLE_SPEED;
@@ -234,14 +234,9 @@ fn advance_batch(model: &FlightModel<F64s>, integrator: Integrator, dt_s: f64, t
 /// batch in lanes; only the other lanes go through [`finish`] one by one.
 #[inline(always)]
 pub fn quiet<R: Real>(next: &State<R>) -> R::Mask {
-    let float32_max = R::splat(f64::from(f32::MAX));
-    let recordable = next.to_array().into_iter().fold(None, |all: Option<R::Mask>, value| {
-        let finite = value.abs().le(float32_max);
-        Some(all.map_or(finite, |all| all & finite))
-    });
     let geopotential_m = environment::geopotential_from_geometric_m(next.altitude_m);
     let mach = next.airspeed_mps / speed_of_sound_at(geopotential_m);
-    recordable.expect("a state has components")
+    next.recordable()
         & R::splat(0.0).lt(next.airspeed_mps)
         & mach.le(R::splat(MACH_WARNING))
         & next.alpha_rad.abs().le(R::splat(MAX_ALPHA_RAD))

@@ -2,7 +2,7 @@
 
 use std::f64::consts::PI;
 
-use crate::maths::{F64s, Real, lanes::LANES};
+use crate::maths::Real;
 
 pub use crate::airfoil::{section_lift_slope_per_rad, section_slope_ratio};
 
@@ -25,16 +25,7 @@ pub struct SlopeConstants<R = f64> {
     pub aspect_over_kappa_squared: R,
 }
 
-impl SlopeConstants<F64s> {
-    /// The constants of a batch's surfaces, one per lane.
-    #[inline(always)]
-    pub fn gather(constants: [&SlopeConstants; LANES]) -> Self {
-        SlopeConstants {
-            two_pi_aspect: F64s::from_fn(|lane| constants[lane].two_pi_aspect),
-            aspect_over_kappa_squared: F64s::from_fn(|lane| constants[lane].aspect_over_kappa_squared),
-        }
-    }
-}
+crate::lane_gather!(SlopeConstants { two_pi_aspect, aspect_over_kappa_squared });
 
 impl<R: Real> SlopeConstants<R> {
     /// Eq 1.41 at Mach M, per rad: identical to [`wing_lift_slope_per_rad`].

@@ -14,7 +14,7 @@ pub mod lift_slope;
 
 use super::aircraft::{AircraftDefinition, DownwashLag, DragLift};
 use super::state::{Controls, State};
-use crate::maths::{F64s, Real, lanes::LANES};
+use crate::maths::Real;
 
 /// Everything of the aerodynamics that does not depend on the flight state, computed once
 /// per aircraft.
@@ -161,60 +161,17 @@ impl<R: Real> AeroConstants<R> {
     }
 }
 
-impl ControlConstants<F64s> {
-    #[inline(always)]
-    fn gather(constants: [&ControlConstants; LANES]) -> Self {
-        let lanes = |value: fn(&ControlConstants) -> f64| F64s::from_fn(|lane| value(constants[lane]));
-        ControlConstants {
-            effectiveness: lanes(|c| c.effectiveness),
-            span_integral: lanes(|c| c.span_integral),
-            moment_factor: lanes(|c| c.moment_factor),
-            drag_factor: lanes(|c| c.drag_factor),
-            max_deflection_rad: lanes(|c| c.max_deflection_rad),
-        }
-    }
-}
+crate::lane_gather!(ControlConstants { effectiveness, span_integral, moment_factor, drag_factor, max_deflection_rad });
 
-impl AeroConstants<F64s> {
-    /// The aerodynamic constants of a batch, one aircraft per lane; they share the options
-    /// (downwash Mach factor, tail q term, drag lift).
-    #[inline(always)]
-    pub fn gather(constants: [&AeroConstants; LANES]) -> Self {
-        let lanes = |value: fn(&AeroConstants) -> f64| F64s::from_fn(|lane| value(constants[lane]));
-        let first = constants[0];
-        AeroConstants {
-            wing_area_m2: lanes(|c| c.wing_area_m2),
-            wing_span_m: lanes(|c| c.wing_span_m),
-            wing_chord_m: lanes(|c| c.wing_chord_m),
-            wing_aspect_ratio: lanes(|c| c.wing_aspect_ratio),
-            wing_thickness_ratio: lanes(|c| c.wing_thickness_ratio),
-            wing_slope_ratio: lanes(|c| c.wing_slope_ratio),
-            tail_area_m2: lanes(|c| c.tail_area_m2),
-            tail_aspect_ratio: lanes(|c| c.tail_aspect_ratio),
-            tail_slope_ratio: lanes(|c| c.tail_slope_ratio),
-            wing_slope: lift_slope::SlopeConstants::gather(constants.map(|c| &c.wing_slope)),
-            tail_slope: lift_slope::SlopeConstants::gather(constants.map(|c| &c.tail_slope)),
-            induced_drag_factor: lanes(|c| c.induced_drag_factor),
-            tail_to_wing_area: lanes(|c| c.tail_to_wing_area),
-            wing_ahead_of_cg_m: lanes(|c| c.wing_ahead_of_cg_m),
-            tail_behind_cg_m: lanes(|c| c.tail_behind_cg_m),
-            lag_length_m: lanes(|c| c.lag_length_m),
-            downwash_gradient: lanes(|c| c.downwash_gradient),
-            wing_slope_incompressible: lanes(|c| c.wing_slope_incompressible),
-            downwash_mach_factor: first.downwash_mach_factor,
-            tail_q_term: first.tail_q_term,
-            drag_lift: first.drag_lift,
-            uniform_fraction: lanes(|c| c.uniform_fraction),
-            second_moment: lanes(|c| c.second_moment),
-            zero_lift_drag: lanes(|c| c.zero_lift_drag),
-            pi_e: lanes(|c| c.pi_e),
-            korn_factor: lanes(|c| c.korn_factor),
-            flap: ControlConstants::gather(constants.map(|c| &c.flap)),
-            aileron: ControlConstants::gather(constants.map(|c| &c.aileron)),
-            tail_max_deflection_rad: lanes(|c| c.tail_max_deflection_rad),
-        }
-    }
-}
+// The aerodynamic constants of a batch, one aircraft per lane; they share the options
+// (downwash Mach factor, tail q term, drag lift).
+crate::lane_gather!(AeroConstants {
+    wing_area_m2, wing_span_m, wing_chord_m, wing_aspect_ratio, wing_thickness_ratio, wing_slope_ratio,
+    tail_area_m2, tail_aspect_ratio, tail_slope_ratio, wing_slope, tail_slope, induced_drag_factor,
+    tail_to_wing_area, wing_ahead_of_cg_m, tail_behind_cg_m, lag_length_m, downwash_gradient,
+    wing_slope_incompressible, uniform_fraction, second_moment, zero_lift_drag, pi_e, korn_factor,
+    flap, aileron, tail_max_deflection_rad,
+} shared { downwash_mach_factor, tail_q_term, drag_lift });
 
 /// Inputs of the Aerodynamics block (Figure 1.17: ρ via Q, V, M_N, α, p, q, controls).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -15,7 +15,7 @@ pub mod lanes;
 pub mod real;
 pub mod trig;
 
-pub use real::{F64s, Flags, Mask, Real};
+pub use real::{F64s, Flags, Gather, Mask, Real};
 
 /// (sin x, cos x).
 #[inline(always)]

@@ -296,3 +296,39 @@ macro_rules! lane_accessor {
         }
     };
 }
+
+/// A batch's values gathered from one value per aircraft: [`F64s`] from `f64`, and each
+/// struct of constants over [`F64s`] from the same struct over `f64` ([`lane_gather!`]).
+pub trait Gather: Sized {
+    /// One aircraft's value.
+    type One;
+    /// The batch of `items`, aircraft `lane` in lane `lane`.
+    fn gather(items: [&Self::One; LANES]) -> Self;
+}
+
+impl Gather for F64s {
+    type One = f64;
+    #[inline(always)]
+    fn gather(items: [&f64; LANES]) -> Self {
+        F64s::from_fn(|lane| *items[lane])
+    }
+}
+
+/// `impl Gather for Name<F64s>`: each listed field gathered lane by lane (an `f64`, or a
+/// struct that is itself [`Gather`]), and each `shared` field (an option a batch shares, see
+/// `FlightModel::batch_key`) taken from the first aircraft.
+#[macro_export]
+macro_rules! lane_gather {
+    ($name:ident { $($field:ident),* $(,)? } $(shared { $($shared:ident),* $(,)? })?) => {
+        impl $crate::maths::Gather for $name<$crate::maths::F64s> {
+            type One = $name;
+            #[inline(always)]
+            fn gather(items: [&$name; $crate::maths::lanes::LANES]) -> Self {
+                $name {
+                    $($field: $crate::maths::Gather::gather(items.map(|item| &item.$field)),)*
+                    $($($shared: items[0].$shared,)*)?
+                }
+            }
+        }
+    };
+}
