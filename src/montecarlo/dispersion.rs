@@ -87,30 +87,10 @@ pub fn normal_cdf(z: f64) -> f64 {
     0.5 * libm::erfc(-z / std::f64::consts::SQRT_2)
 }
 
-/// Standard normal quantile Φ⁻¹(u) for u in (0, 1): Acklam's rational approximation
-/// (relative error 1.2e-9) refined by one Halley step on Φ, to about machine precision.
-#[allow(clippy::excessive_precision)]
+/// Standard normal quantile Φ⁻¹(u) = −√2 erfc⁻¹(2u) for u in (0, 1) (statrs' `erfc_inv`,
+/// Boost's rational approximations: within 3 ulp of the exact value over u in [1e-15, 1)).
 pub fn normal_quantile(u: f64) -> f64 {
-    const A: [f64; 6] = [-3.969683028665376e1, 2.209460984245205e2, -2.759285104469687e2, 1.383577518672690e2, -3.066479806614716e1, 2.506628277459239];
-    const B: [f64; 5] = [-5.447609879822406e1, 1.615858368580409e2, -1.556989798598866e2, 6.680131188771972e1, -1.328068155288572e1];
-    const C: [f64; 6] = [-7.784894002430293e-3, -3.223964580411365e-1, -2.400758277161838, -2.549732539343734, 4.374664141464968, 2.938163982698783];
-    const D: [f64; 4] = [7.784695709041462e-3, 3.224671290700398e-1, 2.445134137142996, 3.754408661907416];
-    let tail = |q: f64| {
-        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5]) / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
-    };
-    let x = if u < 0.02425 {
-        tail((-2.0 * u.ln()).sqrt())
-    } else if u > 1.0 - 0.02425 {
-        -tail((-2.0 * (1.0 - u).ln()).sqrt())
-    } else {
-        let q = u - 0.5;
-        let r = q * q;
-        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
-            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
-    };
-    let error = normal_cdf(x) - u;
-    let step = error * (2.0 * std::f64::consts::PI).sqrt() * (0.5 * x * x).exp();
-    x - step / (1.0 + 0.5 * x * step)
+    -std::f64::consts::SQRT_2 * statrs::function::erf::erfc_inv(2.0 * u)
 }
 
 /// Draws every dispersion's value for one sample.
@@ -152,25 +132,21 @@ impl Sampler {
     }
 }
 
-/// Lower Cholesky factor of a symmetric matrix; `None` if it is not positive definite.
+/// Smallest pivot L_ii² accepted: a correlation matrix closer to singular is refused (its
+/// factor would amplify rounding into the samples).
+const MIN_PIVOT: f64 = 1e-12;
+
+/// Lower Cholesky factor L (row-major, L Lᵀ = matrix) of a symmetric matrix, by nalgebra's
+/// factorisation of its lower triangle; `None` if it is not positive definite (or any pivot
+/// L_ii² is at most [`MIN_PIVOT`]).
 pub fn cholesky(matrix: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
     let n = matrix.len();
-    let mut lower = vec![vec![0.0; n]; n];
-    for i in 0..n {
-        for j in 0..=i {
-            let sum: f64 = (0..j).map(|k| lower[i][k] * lower[j][k]).sum();
-            if i == j {
-                let pivot = matrix[i][i] - sum;
-                if pivot.is_nan() || pivot <= 1e-12 {
-                    return None;
-                }
-                lower[i][j] = pivot.sqrt();
-            } else {
-                lower[i][j] = (matrix[i][j] - sum) / lower[j][j];
-            }
-        }
+    let lower = nalgebra::Cholesky::new(nalgebra::DMatrix::from_fn(n, n, |i, j| matrix[i][j]))?.unpack();
+    // `!(… > …)` also refuses a NaN pivot.
+    if (0..n).any(|i| !(lower[(i, i)] * lower[(i, i)] > MIN_PIVOT)) {
+        return None;
     }
-    Some(lower)
+    Some((0..n).map(|i| (0..n).map(|j| lower[(i, j)]).collect()).collect())
 }
 
 #[cfg(test)]
@@ -183,7 +159,24 @@ mod tests {
             let z = normal_quantile(u);
             assert!((normal_cdf(z) - u).abs() <= 1e-14 * u.max(1e-3), "u {u}: Φ(Φ⁻¹(u)) = {}", normal_cdf(z));
         }
-        assert!((normal_quantile(0.975) - 1.959963984540054).abs() < 1e-12);
+    }
+
+    #[test]
+    fn quantile_is_within_four_ulp_of_the_exact_value() {
+        // Exact values √2 erf⁻¹(2u − 1) to 50 digits (mpmath), rounded to f64.
+        let exact = [
+            (1e-15, -7.941345326170997),
+            (1e-10, -6.361340902404057),
+            (0.001, -3.0902323061678136),
+            (0.3, -0.5244005127080408),
+            (0.975, 1.9599639845400538),
+            (0.999999, 4.753424308817087),
+        ];
+        for (u, want) in exact {
+            let got = normal_quantile(u);
+            assert!((got - want).abs() <= 4.0 * f64::EPSILON * want.abs(), "Φ⁻¹({u}) = {got:?}, exact {want:?}");
+        }
+        assert_eq!(normal_quantile(0.5), 0.0);
     }
 
     #[test]
@@ -199,8 +192,20 @@ mod tests {
     fn cholesky_reproduces_the_matrix_and_rejects_indefinite_ones() {
         let m = vec![vec![1.0, 0.6], vec![0.6, 1.0]];
         let l = cholesky(&m).unwrap();
-        assert!((l[1][0] - 0.6).abs() < 1e-15 && (l[1][1] - 0.8).abs() < 1e-15);
-        assert!(cholesky(&[vec![1.0, 1.2], vec![1.2, 1.0]]).is_none());
+        assert_eq!(l[0][1], 0.0, "lower triangular");
+        assert!((l[1][0] - 0.6).abs() < 1e-15 && (l[1][1] - 0.8).abs() < 1e-15, "{l:?}");
+        let m3 = vec![vec![1.0, 0.5, -0.3], vec![0.5, 1.0, 0.2], vec![-0.3, 0.2, 1.0]];
+        let l3 = cholesky(&m3).unwrap();
+        for i in 0..3 {
+            for j in 0..3 {
+                let product: f64 = (0..3).map(|k| l3[i][k] * l3[j][k]).sum();
+                assert!((product - m3[i][j]).abs() < 1e-15, "(L Lᵀ)[{i}][{j}] = {product}, matrix {}", m3[i][j]);
+            }
+        }
+        assert!(cholesky(&[vec![1.0, 1.2], vec![1.2, 1.0]]).is_none(), "indefinite");
+        assert!(cholesky(&[vec![1.0, 1.0], vec![1.0, 1.0]]).is_none(), "singular");
+        assert!(cholesky(&[vec![1.0, 1.0 - 1e-14], vec![1.0 - 1e-14, 1.0]]).is_none(), "pivot 2e-14 below 1e-12");
+        assert!(cholesky(&[vec![1.0, f64::NAN], vec![f64::NAN, 1.0]]).is_none(), "NaN");
     }
 
     #[test]
