@@ -28,6 +28,7 @@
 //! - [`trim`]: equilibria (the closed-form level trim and a general Newton trim).
 //! - [`linear`]: linearisation about a trim (eqs 1.82–1.83), eigenvalues and modes.
 //! - [`scene`]: scene files (TOML): format, validation with located errors, fleet setup.
+//! - [`utc`]: UTC instants as nanoseconds since 1970, read from and written as RFC 3339.
 
 pub mod maths;
 
@@ -52,6 +53,7 @@ pub mod linear;
 pub mod trim;
 
 pub mod scene;
+pub mod utc;
 
 pub use aircraft::{AircraftDefinition, AircraftError};
 pub use flight_model::{BatchKey, Evaluation, FlightEnvironment, FlightModel, Outputs, Physics, PhysicsLanes, PreparedControls, StateTerms};

@@ -263,30 +263,29 @@ pub fn fleet_references(file: &SceneFile, types: &BTreeMap<String, AircraftDefin
     Ok(())
 }
 
-/// RFC 3339 UTC (`YYYY-MM-DDTHH:MM:SS[.frac]Z`) to nanoseconds since the Unix epoch; from 2000.
+/// Accepted start epochs: 2000-01-01T00:00:00Z up to 2201-01-01T00:00:00Z (excluded).
+const EPOCH_RANGE_NS: std::ops::Range<u64> = 946_684_800 * crate::utc::NS_PER_S..7_289_654_400 * crate::utc::NS_PER_S;
+
+/// RFC 3339 UTC (`YYYY-MM-DDTHH:MM:SS[.frac]Z`, [`crate::utc::parse_utc_ns`]) to nanoseconds
+/// since the Unix epoch; years 2000–2200.
 pub fn parse_epoch_ns(text: &str) -> Result<u64, String> {
-    let bad = || format!("'{text}' is not a UTC time like 2026-06-01T12:00:00Z (year 2000–2200)");
-    let body = text.strip_suffix('Z').ok_or_else(bad)?;
-    let (date, time) = body.split_once('T').ok_or_else(bad)?;
-    let numbers = |part: &str, sep: char| -> Option<Vec<u64>> { part.split(sep).map(|n| n.parse().ok()).collect() };
-    let date = numbers(date, '-').filter(|d| d.len() == 3).ok_or_else(bad)?;
-    let (whole, fraction) = time.split_once('.').unwrap_or((time, ""));
-    let clock = numbers(whole, ':').filter(|c| c.len() == 3).ok_or_else(bad)?;
-    let (year, month, day) = (date[0], date[1], date[2]);
-    if !(2000..=2200).contains(&year) || !(1..=12).contains(&month) || !(1..=31).contains(&day) || clock[0] > 23 || clock[1] > 59 || clock[2] > 60 {
-        return Err(bad());
-    }
-    let nanos: u64 = if fraction.is_empty() { 0 } else { format!("{fraction:0<9}")[..9].parse().map_err(|_| bad())? };
-    let days = days_from_civil(year as i64, month as i64, day as i64) as u64;
-    Ok(((days * 86_400 + clock[0] * 3600 + clock[1] * 60 + clock[2]) * 1_000_000_000) + nanos)
+    crate::utc::parse_utc_ns(text)
+        .filter(|ns| EPOCH_RANGE_NS.contains(ns))
+        .ok_or_else(|| format!("'{text}' is not a UTC time like 2026-06-01T12:00:00Z (year 2000–2200)"))
 }
 
-/// Days since 1970-01-01 of a proleptic Gregorian date (Howard Hinnant's algorithm).
-fn days_from_civil(year: i64, month: i64, day: i64) -> i64 {
-    let year = if month <= 2 { year - 1 } else { year };
-    let era = year.div_euclid(400);
-    let year_of_era = year - era * 400;
-    let day_of_year = (153 * (month + if month > 2 { -3 } else { 9 }) + 2) / 5 + day - 1;
-    let day_of_era = year_of_era * 365 + year_of_era / 4 - year_of_era / 100 + day_of_year;
-    era * 146_097 + day_of_era - 719_468
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn start_epochs_are_real_dates_from_2000_to_2200() {
+        assert_eq!(parse_epoch_ns("2026-06-01T12:00:00Z"), Ok(1_780_315_200 * crate::utc::NS_PER_S));
+        assert_eq!(parse_epoch_ns("2000-01-01T00:00:00Z"), Ok(946_684_800 * crate::utc::NS_PER_S));
+        assert!(parse_epoch_ns("2200-12-31T23:59:59.999999999Z").is_ok());
+        // 2025-02-31 was read as 2025-03-03 before the `time` crate checked the day of the month.
+        for text in ["2025-02-31T00:00:00Z", "2025-04-31T00:00:00Z", "1999-12-31T23:59:59Z", "2201-01-01T00:00:00Z", "yesterday"] {
+            assert_eq!(parse_epoch_ns(text), Err(format!("'{text}' is not a UTC time like 2026-06-01T12:00:00Z (year 2000–2200)")));
+        }
+    }
 }
