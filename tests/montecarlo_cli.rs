@@ -34,14 +34,13 @@ fn fly(study: &str, extra: &[&str]) -> PathBuf {
 
 /// outcomes.csv as columns by name (empty cells are NaN), checking one row per sample.
 fn columns(folder: &Path) -> HashMap<String, Vec<f64>> {
-    let text = std::fs::read_to_string(folder.join("outcomes.csv")).expect("outcomes.csv written");
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
-    assert_eq!(header[..2], ["sample", "status"]);
-    let rows: Vec<Vec<&str>> = lines.map(|line| line.split(',').collect()).collect();
+    let mut reader = csv::Reader::from_path(folder.join("outcomes.csv")).expect("outcomes.csv written");
+    let header = reader.headers().expect("header").clone();
+    assert_eq!(header.iter().take(2).collect::<Vec<_>>(), ["sample", "status"]);
+    let rows: Vec<csv::StringRecord> = reader.records().collect::<Result<_, _>>().expect("well-formed CSV");
     assert_eq!(rows.len(), SAMPLES, "one row per sample");
     let value = |cell: &str| if cell.is_empty() { f64::NAN } else { cell.parse().unwrap_or(f64::NAN) };
-    header.iter().enumerate().map(|(k, name)| (name.to_string(), rows.iter().map(|row| value(row[k])).collect())).collect()
+    header.iter().enumerate().map(|(k, name)| (name.to_string(), rows.iter().map(|row| value(&row[k])).collect())).collect()
 }
 
 /// Flies a study with no options, checks its files ([`check_files`]) and returns its outcomes.

@@ -107,28 +107,37 @@ fn cell(value: f64) -> String {
 }
 
 impl OutcomeTable {
-    /// The CSV text: `sample,status,<inputs>,<outcomes>`.
-    pub fn to_csv(&self) -> String {
-        let mut text = String::with_capacity(64 * (self.rows.len() + 1) * (2 + self.input_names.len() + self.outcome_names.len()) / 4);
-        let header: Vec<&str> = ["sample", "status"].into_iter().chain(self.input_names.iter().map(String::as_str)).chain(self.outcome_names.iter().map(String::as_str)).collect();
-        text.push_str(&header.join(","));
-        text.push('\n');
+    /// The CSV text: `sample,status,<inputs>,<outcomes>`, by the `csv` crate (a name with a
+    /// comma, quote or line break is quoted, RFC 4180; `\n` ends every record).
+    pub fn to_csv(&self, origin: &Path) -> Result<String, MonteCarloError> {
+        let header = ["sample", "status"].into_iter().map(str::to_string).chain(self.input_names.iter().cloned()).chain(self.outcome_names.iter().cloned());
+        let mut writer = csv::Writer::from_writer(Vec::with_capacity(16 * (self.rows.len() + 1) * (2 + self.input_names.len() + self.outcome_names.len())));
+        let failed = |e: csv::Error| MonteCarloError::File { path: origin.display().to_string(), message: e.to_string() };
+        writer.write_record(header).map_err(failed)?;
         for row in &self.rows {
-            let _ = write!(text, "{},{}", row.index, row.status);
-            for value in row.inputs.iter().chain(&row.outcomes) {
-                text.push(',');
-                text.push_str(&cell(*value));
-            }
-            text.push('\n');
+            let values = row.inputs.iter().chain(&row.outcomes).map(|v| cell(*v));
+            writer.write_record([row.index.to_string(), row.status.clone()].into_iter().chain(values)).map_err(failed)?;
         }
-        text
+        let bytes = writer.into_inner().map_err(|e| failed(e.into_error().into()))?;
+        String::from_utf8(bytes).map_err(|e| MonteCarloError::File { path: origin.display().to_string(), message: e.to_string() })
     }
 
-    /// Parses `outcomes.csv` text (its study size and seed come from the summary).
+    /// Parses `outcomes.csv` text (its study size and seed come from the summary), by the
+    /// `csv` crate: quoted fields, `\r\n` or `\n` line ends; blank lines are skipped. An error
+    /// names the text line its record starts on and the column.
     pub fn from_csv(text: &str, samples: u64, seed: u64, origin: &str) -> Result<Self, MonteCarloError> {
-        let bad = |line: usize, message: String| MonteCarloError::File { path: origin.to_string(), message: format!("line {line}: {message}") };
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().ok_or_else(|| bad(1, "empty file".into()))?.split(',').collect();
+        let bad = |line: u64, message: String| MonteCarloError::File { path: origin.to_string(), message: format!("line {line}: {message}") };
+        let mut records = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes()).into_records();
+        // The text line of a record's first character: the crate's count misses the `\n` of
+        // a `\r\n` (its record starts at that `\n`) and breaks inside quoted cells.
+        let line_at = |position: Option<&csv::Position>| {
+            let start = position.map_or(0, |p| p.byte() as usize);
+            let first = text.bytes().skip(start).take_while(|b| matches!(b, b'\r' | b'\n')).count() + start;
+            text.bytes().take(first).filter(|&b| b == b'\n').count() as u64 + 1
+        };
+        let unreadable = |e: csv::Error| bad(line_at(e.position()), e.to_string());
+        let header = records.next().ok_or_else(|| bad(1, "empty file".into()))?.map_err(unreadable)?;
+        let header: Vec<&str> = header.iter().collect();
         if header.len() < 2 || header[0] != "sample" || header[1] != "status" {
             return Err(bad(1, "the header must start with sample,status".into()));
         }
@@ -136,13 +145,14 @@ impl OutcomeTable {
         let input_names: Vec<String> = header[2..outcome_start].iter().map(|s| s.to_string()).collect();
         let outcome_names: Vec<String> = header[outcome_start..].iter().map(|s| s.to_string()).collect();
         let mut rows = Vec::new();
-        for (k, line) in lines.enumerate() {
-            let cells: Vec<&str> = line.split(',').collect();
+        for record in records {
+            let cells = record.map_err(unreadable)?;
+            let line = || line_at(cells.position());
             if cells.len() != header.len() {
-                return Err(bad(k + 2, format!("{} cells, the header has {}", cells.len(), header.len())));
+                return Err(bad(line(), format!("{} cells, the header has {}", cells.len(), header.len())));
             }
-            let index = cells[0].parse().map_err(|_| bad(k + 2, format!("sample '{}' is not an index", cells[0])))?;
-            let values = cells[2..].iter().zip(&header[2..]).map(|(c, column)| cell_value(c, column).map_err(|m| bad(k + 2, m))).collect::<Result<Vec<_>, _>>()?;
+            let index = cells[0].parse().map_err(|_| bad(line(), format!("sample '{}' is not an index", &cells[0])))?;
+            let values = cells.iter().skip(2).zip(&header[2..]).map(|(c, column)| cell_value(c, column).map_err(|m| bad(line(), m))).collect::<Result<Vec<_>, _>>()?;
             let (inputs, outcomes) = values.split_at(input_names.len());
             rows.push(SampleRow { index, status: cells[1].to_string(), inputs: inputs.to_vec(), outcomes: outcomes.to_vec() });
         }
@@ -194,7 +204,7 @@ impl OutcomeTable {
     pub fn write(&self, folder: &Path, shard: Shard) -> Result<Summary, MonteCarloError> {
         std::fs::create_dir_all(folder).map_err(|e| io_error(folder, e))?;
         let csv = folder.join("outcomes.csv");
-        crate::whole_file::write_whole(&csv, self.to_csv().as_bytes()).map_err(|e| io_error(&csv, e.source))?;
+        crate::whole_file::write_whole(&csv, self.to_csv(&csv)?.as_bytes()).map_err(|e| io_error(&csv, e.source))?;
         let summary = self.summary(shard);
         let json = folder.join("summary.json");
         let mut text = serde_json::to_string_pretty(&summary).map_err(|e| MonteCarloError::File { path: json.display().to_string(), message: e.to_string() })?;
@@ -358,5 +368,57 @@ impl StudyResults {
             rows: self.rows.clone(),
             analysis: self.analysis.clone(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(input_names: &[&str], outcome_names: &[&str], rows: &[(u64, &str, [f64; 2])]) -> OutcomeTable {
+        OutcomeTable {
+            samples: rows.len() as u64,
+            seed: 7,
+            input_names: input_names.iter().map(|s| s.to_string()).collect(),
+            outcome_names: outcome_names.iter().map(|s| s.to_string()).collect(),
+            rows: rows.iter().map(|&(index, status, [input, outcome])| SampleRow { index, status: status.into(), inputs: vec![input], outcomes: vec![outcome] }).collect(),
+            analysis: Analysis::default(),
+        }
+    }
+
+    #[test]
+    fn plain_names_are_written_unquoted_with_shortest_round_trip_numbers() {
+        let t = table(&["aircraft.mass_kg"], &["final_east_m"], &[(0, "flying", [0.1, f64::NAN]), (1, "landed", [-2.5e-300, 1e21])]);
+        let text = t.to_csv(Path::new("outcomes.csv")).unwrap();
+        assert_eq!(text, "sample,status,aircraft.mass_kg,final_east_m\n0,flying,0.1,\n1,landed,-2.5e-300,1e21\n");
+    }
+
+    #[test]
+    fn names_with_commas_and_quotes_round_trip_through_write_and_merge() {
+        let names = (["wind.\"gust\",east_mps"], ["range, \"ground\" m"]);
+        let rows = [(1, "flying", [1.5, 2.0]), (0, "landed", [-0.25, f64::NAN])];
+        let (first, second) = (table(&names.0, &names.1, &rows[..1]), table(&names.0, &names.1, &rows[1..]));
+        let text = first.to_csv(Path::new("a.csv")).unwrap();
+        assert_eq!(text, "sample,status,\"wind.\"\"gust\"\",east_mps\",\"range, \"\"ground\"\" m\"\n1,flying,1.5,2.0\n");
+        let read = |t: &OutcomeTable| OutcomeTable::from_csv(&t.to_csv(Path::new("x.csv")).unwrap(), 2, 7, "x.csv").unwrap();
+        let (a, b) = (read(&first), read(&second));
+        assert_eq!((a.input_names.clone(), a.outcome_names.clone()), (vec![names.0[0].to_string()], vec![names.1[0].to_string()]));
+        let merged = OutcomeTable::merge(vec![a, b]).unwrap();
+        assert_eq!(merged.rows.iter().map(|r| (r.index, r.inputs[0])).collect::<Vec<_>>(), [(0, -0.25), (1, 1.5)]);
+        assert!(merged.rows[0].outcomes[0].is_nan() && merged.rows[1].outcomes[0] == 2.0);
+    }
+
+    #[test]
+    fn bad_records_name_the_line_they_start_on_and_the_column() {
+        let error = |text: &str| OutcomeTable::from_csv(text, 2, 7, "o.csv").unwrap_err().to_string();
+        let header = "sample,status,a.x_m,b_m\n";
+        assert_eq!(error(""), "o.csv: line 1: empty file");
+        assert_eq!(error("index,status\n"), "o.csv: line 1: the header must start with sample,status");
+        assert_eq!(error(&format!("{header}0,flying,1.0,2.0\n1,flying,1.0\n")), "o.csv: line 3: 3 cells, the header has 4");
+        assert_eq!(error(&format!("{header}0,flying,1.0,inf\n")), "o.csv: line 2: column `b_m`: 'inf' is not a finite number (an empty cell is a missing value)");
+        assert_eq!(error(&format!("{header}x,flying,1.0,2.0\n")), "o.csv: line 2: sample 'x' is not an index");
+        // CRLF line ends, a quoted cell, a blank line, and a quoted line break (lines 2–3).
+        assert_eq!(error(&format!("{header}0,flying,1.0,2.0\r\n1,flying,1.0,\"1e999\"\r\n")), "o.csv: line 3: column `b_m`: '1e999' is not a finite number (an empty cell is a missing value)");
+        assert_eq!(error(&format!("{header}\n0,\"fly\ning\",1.0,2.0\r\n1,flying,1.0,\"1e999\"\r\n")), "o.csv: line 5: column `b_m`: '1e999' is not a finite number (an empty cell is a missing value)");
     }
 }
