@@ -29,6 +29,7 @@
 //! - [`linear`]: linearisation about a trim (eqs 1.82–1.83), eigenvalues and modes.
 //! - [`scene`]: scene files (TOML): format, validation with located errors, fleet setup.
 //! - [`input_file`]: input files read whole, bounded in size (regular files only).
+//! - [`utc`]: UTC instants as nanoseconds since 1970, read from and written as RFC 3339.
 
 pub mod maths;
 
@@ -55,6 +56,7 @@ pub mod trim;
 
 pub mod input_file;
 pub mod scene;
+pub mod utc;
 
 pub use aircraft::{AircraftDefinition, AircraftError};
 pub use flight_model::{BatchKey, Evaluation, FlightEnvironment, FlightModel, Outputs, Physics, PhysicsLanes, PreparedControls, StateTerms};
