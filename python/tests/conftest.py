@@ -11,7 +11,7 @@ AIRCRAFT = REPO / "scenes" / "aircraft"
 
 
 def cli_binary() -> Path:
-    """The CLI: $SKYFLEET_BIN (tests/python.rs passes cargo's), else target/release/skyfleet."""
+    """The CLI: $SKYFLEET_BIN (tests/suite/python.rs passes cargo's), else target/release/skyfleet."""
     path = Path(os.environ.get("SKYFLEET_BIN", REPO / "target" / "release" / "skyfleet"))
     if not path.is_file():
         pytest.fail(f"no skyfleet binary at {path}: build it (cargo build --release) or set SKYFLEET_BIN")

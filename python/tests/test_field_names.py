@@ -1,5 +1,5 @@
 """Python names the states and controls as every other output does (issue #17): as the trace
-CSV header, `trim --json` and `linearize --json` (tests/field_names.rs ties those to the MCAP
+CSV header, `trim --json` and `linearize --json` (tests/suite/field_names.rs ties those to the MCAP
 schemas and to the `State` and `Controls` fields)."""
 
 import json

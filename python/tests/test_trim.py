@@ -90,7 +90,7 @@ def rel(name, value, expected, tolerance):
 
 
 def test_trim_of_the_builtin_transport_by_name_is_the_spec6_level_trim():
-    # SPEC_NOTES §6 (g = g0): 5000 m geometric, M 0.6. The same values tests/trim.rs asserts.
+    # SPEC_NOTES §6 (g = g0): 5000 m geometric, M 0.6. The same values tests/suite/trim.rs asserts.
     point = skyfleet.trim(aircraft="transport", altitude_m=5000.0, mach=0.6)
     assert point["aircraft"] == "transport"
     rel("V", point["true_airspeed_mps"], 192.327244, 1e-8)

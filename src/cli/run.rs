@@ -81,7 +81,7 @@ pub fn check(args: &CheckArgs) -> Result<(), CliError> {
 }
 
 /// Validates one scene (and its study) as `skyfleet check` does; the "PATH: ok (…)" line.
-/// Public so tests call the same validation in-process (tests/mutated_inputs.rs).
+/// Public so tests call the same validation in-process (tests/suite/mutated_inputs.rs).
 pub fn check_scene(path: &Path) -> Result<String, CliError> {
     {
         let scene = scene::load(path).map_err(|e| CliError::input(e.to_string()))?;

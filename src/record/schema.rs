@@ -3,7 +3,7 @@
 //! MCAP's `protobuf` schema encoding wants the fully qualified message name as the schema
 //! name and a serialized `google.protobuf.FileDescriptorSet` as the schema data
 //! (<https://mcap.dev/spec/registry#protobuf>). The structs below are encoded with prost; the
-//! descriptors are built from the field tables next to them, and `tests/mcap.rs` decodes every
+//! descriptors are built from the field tables next to them, and `tests/suite/mcap.rs` decodes every
 //! recorded message dynamically with the descriptor stored in the file, so the two cannot drift.
 //!
 //! Field names carry their SI unit; angles are radians (`AircraftState` repeats them in

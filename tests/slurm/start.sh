@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Starts a single-node Slurm cluster for tests/slurm.rs, everything inside one folder:
+# Starts a single-node Slurm cluster for tests/suite/slurm.rs, everything inside one folder:
 #
 #   tests/slurm/start.sh DIR CTLD_PORT SLURMD_PORT
 #

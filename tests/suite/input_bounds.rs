@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-mod common;
+use crate::common;
 use common::{out_dir, skyfleet_binary};
 
 /// Longest a refusal may take before the test kills the command and fails (a hang guard).

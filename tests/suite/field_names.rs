@@ -4,7 +4,7 @@
 //! fields do (`skyfleet_model::fields`; python/tests/test_field_names.py checks Python's
 //! `STATE_NAMES` against the CLI's outputs). Scenes naming a state by its old symbol still work.
 
-mod common;
+use crate::common;
 
 use std::collections::HashMap;
 use std::path::Path;

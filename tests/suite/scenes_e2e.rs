@@ -8,7 +8,7 @@ use skyfleet::model::environment::{self, G0_MPS2};
 use skyfleet::model::State;
 use skyfleet::trim::newton::{NewtonSettings, NewtonStop, solve};
 use skyfleet::trim::TrimRequest;
-mod common;
+use crate::common;
 use common::{out_dir, transport};
 
 const SCENES: [&str; 8] = ["quickstart", "doublet", "phugoid", "level_turn", "climb_10km", "glide", "aileron_roll", "fleet_100k"];

@@ -2,7 +2,7 @@
 //! beside the expected value and written to `--report`; event times in the summary; study
 //! plots that read no system font.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

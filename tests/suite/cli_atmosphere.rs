@@ -7,7 +7,7 @@
 
 use std::collections::BTreeMap;
 
-mod common;
+use crate::common;
 use common::{sig9, skyfleet};
 
 /// Runs a command that must succeed and returns its stdout.

@@ -1,5 +1,5 @@
-//! Helpers shared by the integration tests (each test file that needs them declares
-//! `mod common;`): the shipped aircraft, running the CLI, tolerances, and what the real
+//! Helpers shared by the integration tests (a module that needs them says
+//! `use crate::common;`): the shipped aircraft, running the CLI, tolerances, and what the real
 //! MCAP readers accept.
 #![allow(dead_code, unused_imports)]
 

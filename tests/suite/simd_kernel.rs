@@ -9,7 +9,7 @@ use skyfleet::model::{Controls, FlightModel, State};
 use skyfleet::plain_loop::dispersed_cruise;
 use skyfleet::step::{self, FlightStatus, Health, Lane};
 use skyfleet::trim::closed_form_level_trim;
-mod common;
+use crate::common;
 use common::{transport};
 
 /// 45 aircraft (not a multiple of the 8 lanes): a dispersed cruise, plus one in the

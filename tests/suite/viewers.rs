@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 /// Where the screenshots and recordings of these tests stay.
 fn artifacts() -> PathBuf {

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
-mod common;
+use crate::common;
 use common::{assert_input_error, skyfleet};
 
 /// A folder holding a copy of the quickstart scene and its aircraft files.

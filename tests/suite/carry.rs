@@ -3,7 +3,7 @@
 //! with its defaults from any folder, and `init DIR` writing examples that check, run and
 //! fly a study from a folder outside the repository.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::{Command, Output};

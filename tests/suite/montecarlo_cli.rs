@@ -13,7 +13,7 @@ use mcap::read::{MessageStream, Summary};
 use skyfleet::model::airspeed::{self, SpeedSpec};
 use skyfleet::model::environment;
 
-mod common;
+use crate::common;
 use common::{assert_every_reader_accepts, assert_typescript_reader_accepts, out_dir, skyfleet_ok};
 
 const SAMPLES: usize = 24;

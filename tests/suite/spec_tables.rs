@@ -17,7 +17,7 @@ use skyfleet::model::airspeed::{self, SpeedSpec};
 use skyfleet::model::environment::{self as env, GravityModel, TropopausePressure};
 use skyfleet::model::propulsion::{self, EngineConstants, EngineDefinition, ThrustModel};
 use skyfleet::model::thrust_lapse::{self, LapseVariant};
-mod common;
+use crate::common;
 use common::{sig, sig9};
 
 /// Relative tolerance.

@@ -11,7 +11,7 @@ use skyfleet::step::FlightStatus;
 use skyfleet::systems::{EventKind, Fleet, FleetConfig};
 use skyfleet::trim::closed_form_level_trim;
 use skyfleet::model::airspeed::SpeedSpec;
-mod common;
+use crate::common;
 use common::{out_dir, skyfleet, skyfleet_ok, transport};
 
 const TRANSPORT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/aircraft/transport.toml");

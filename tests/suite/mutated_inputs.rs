@@ -9,7 +9,7 @@
 //! is in the file's contents. A sample also goes through the real binary: exit 0, or exit 2
 //! with the same single line on stderr.
 
-mod common;
+use crate::common;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};

@@ -13,7 +13,7 @@ use skyfleet::step::FlightStatus;
 use skyfleet::systems::{EventKind, Fleet, FleetConfig, FleetError, FleetPlugin, FlightSet, FlightState};
 use skyfleet::trim::newton::{NewtonSettings, NewtonStop, solve};
 use skyfleet::trim::{TrimRequest, closed_form_level_trim, trim};
-mod common;
+use crate::common;
 use common::{transport, transport_definition};
 
 /// The §6 trim: h = 5000 m geometric, M 0.6.

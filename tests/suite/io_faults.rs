@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
+use crate::common;
 use common::{out_dir, skyfleet, skyfleet_ok};
 
 /// A small tmpfs, unmounted when dropped.

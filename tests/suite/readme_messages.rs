@@ -1,9 +1,9 @@
 //! `scenes/README.md` lists every error and warning a user can meet (issue #16, "Done
 //! when"): each malformed scene's error has its form in "Every message, by pattern", and
-//! every event kind (statuses and warnings) is named. `tests/mutated_inputs.rs` checks the
+//! every event kind (statuses and warnings) is named. `tests/suite/mutated_inputs.rs` checks the
 //! errors of a thousand mutated inputs against the same list.
 
-mod common;
+use crate::common;
 
 use common::{matches_pattern, readme_message_patterns, readme_pattern_of};
 use skyfleet::systems::EventKind;

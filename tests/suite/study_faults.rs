@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
+use crate::common;
 use common::{assert_input_error, out_dir, skyfleet, skyfleet_binary, skyfleet_ok};
 
 const TURN: &str = "scenes/studies/turn_timing_mc.toml";

@@ -10,7 +10,7 @@ use skyfleet::model::propulsion::ThrustModel;
 use skyfleet::model::thrust_lapse::LapseVariant;
 use skyfleet::model::FlightModel;
 use skyfleet::trim::{self, Manoeuvre, TrimError, TrimPoint, TrimRequest};
-mod common;
+use crate::common;
 use common::{aircraft, model_of, transport};
 
 fn assert_rel(name: &str, actual: f64, expected: f64, tolerance: f64) {
@@ -409,7 +409,7 @@ fn an_exact_kinematics_climbing_turn_holds_its_bank_for_a_minute() {
 }
 
 /// The same turn under the printed kinematics keeps p = 0 and no aileron (its bits are
-/// checked by the §6 tables and tests/trim_point.rs).
+/// checked by the §6 tables and tests/suite/trim_point.rs).
 #[test]
 fn a_printed_kinematics_climbing_turn_needs_no_roll_rate() {
     let request = spec6_request().with_flight_path(3f64.to_radians()).with_bank(25f64.to_radians());

@@ -17,7 +17,7 @@ use skyfleet::record::recover::recover;
 use skyfleet::record::{self, RecordingConfig, RecordingPlan, RecordingSummary, epoch, topics};
 use skyfleet::systems::{Fleet, FleetConfig};
 
-mod common;
+use crate::common;
 use common::{assert_every_reader_accepts, assert_typescript_reader_accepts, transport};
 use skyfleet::trim::closed_form_level_trim;
 
@@ -53,7 +53,7 @@ fn config(path: &Path, watch: u32) -> RecordingConfig {
     config.watch_list = (0..watch).collect();
     config.origin_latitude_deg = 46.0;
     config.origin_longitude_deg = 7.0;
-    config.metadata.insert("scene".into(), "tests/mcap.rs".into());
+    config.metadata.insert("scene".into(), "tests/suite/mcap.rs".into());
     config.metadata.insert("seed".into(), "7".into());
     config.metadata.insert("threads".into(), "1".into());
     config.attachments.push(record::Attachment {
