@@ -8,24 +8,36 @@ use std::path::Path;
 /// Largest scene, study or aircraft file read: 4 MiB (the shipped ones are under 8 KiB).
 pub const MAX_SCENE_BYTES: u64 = 4 << 20;
 
+/// Largest file of a study folder read back (`outcomes.csv`, `summary.json`, `fan.json`, the
+/// manifest): 4 GiB, ten times a 10⁷-sample study's outcome table.
+pub const MAX_STUDY_FILE_BYTES: u64 = 4 << 30;
+
+/// Largest shard recording `merge` reads whole: 64 GiB.
+pub const MAX_RECORDING_BYTES: u64 = 64 << 30;
+
 /// Reads a regular file of at most `max_bytes` as UTF-8 text. Errors display on one line
 /// (`not a regular file (a FIFO); …`, `5000000 bytes, over the 4194304-byte limit …`,
 /// or the OS error), for the caller to prefix with the path.
 pub fn read_text(path: &Path, max_bytes: u64) -> Result<String, Error> {
+    String::from_utf8(read_bytes(path, max_bytes)?).map_err(|_| Error::new(ErrorKind::InvalidData, "stream did not contain valid UTF-8"))
+}
+
+/// Reads a regular file of at most `max_bytes` whole, as [`read_text`] does.
+pub fn read_bytes(path: &Path, max_bytes: u64) -> Result<Vec<u8>, Error> {
     let metadata = std::fs::metadata(path)?;
     if !metadata.is_file() {
         let kind = file_kind(&metadata.file_type());
         return Err(Error::new(ErrorKind::InvalidInput, format!("not a regular file ({kind}); give the path of a file")));
     }
     let file = std::fs::File::open(path)?;
-    let mut text = String::new();
+    let mut bytes = Vec::new();
     // `take` bounds the read even if the file grows after the size check.
-    file.take(max_bytes + 1).read_to_string(&mut text)?;
-    let size = metadata.len().max(text.len() as u64);
+    file.take(max_bytes + 1).read_to_end(&mut bytes)?;
+    let size = metadata.len().max(bytes.len() as u64);
     if size > max_bytes {
         return Err(too_large(size, max_bytes));
     }
-    Ok(text)
+    Ok(bytes)
 }
 
 fn too_large(size: u64, max_bytes: u64) -> Error {

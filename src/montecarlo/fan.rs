@@ -10,6 +10,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::MonteCarloError;
+use crate::model::input_file::{MAX_STUDY_FILE_BYTES, read_text};
 
 /// The fan's file in a study folder.
 pub const FAN_FILE: &str = "fan.json";
@@ -37,7 +38,7 @@ impl Fan {
     /// Reads `folder`'s `fan.json`; `None` if the folder has none.
     pub fn read(folder: &Path) -> Result<Option<Fan>, MonteCarloError> {
         let path = folder.join(FAN_FILE);
-        let text = match std::fs::read_to_string(&path) {
+        let text = match read_text(&path, MAX_STUDY_FILE_BYTES) {
             Ok(text) => text,
             Err(error) if error.kind() == std::io::ErrorKind::NotFound => return Ok(None),
             Err(error) => return Err(file_error(&path, error.to_string())),

@@ -19,6 +19,7 @@ use super::sensitivity::Sensitivity;
 use super::stats::Statistics;
 use super::study::{STATUSES, SampleRow, StudyResults};
 use super::{MonteCarloError, Shard};
+use crate::model::input_file::{MAX_STUDY_FILE_BYTES, read_text};
 
 /// A study's table: what `outcomes.csv` holds, with the study's size and seed.
 #[derive(Clone, Debug, PartialEq)]
@@ -216,14 +217,14 @@ impl OutcomeTable {
     /// Reads a study folder's `outcomes.csv`, with the size and seed from its `summary.json`.
     pub fn read(folder: &Path) -> Result<Self, MonteCarloError> {
         let json_path = folder.join("summary.json");
-        let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json_path).map_err(|e| io_error(&json_path, e))?)
+        let json: serde_json::Value = serde_json::from_str(&read_text(&json_path, MAX_STUDY_FILE_BYTES).map_err(|e| io_error(&json_path, e))?)
             .map_err(|e| MonteCarloError::File { path: json_path.display().to_string(), message: e.to_string() })?;
         let number = |key: &str| {
             json.get(key).and_then(serde_json::Value::as_u64).ok_or_else(|| MonteCarloError::File { path: json_path.display().to_string(), message: format!("no `{key}`") })
         };
         let (samples, seed) = (number("samples")?, number("seed")?);
         let csv_path = folder.join("outcomes.csv");
-        let text = std::fs::read_to_string(&csv_path).map_err(|e| io_error(&csv_path, e))?;
+        let text = read_text(&csv_path, MAX_STUDY_FILE_BYTES).map_err(|e| io_error(&csv_path, e))?;
         let mut table = Self::from_csv(&text, samples, seed, &csv_path.display().to_string())?;
         table.analysis = Analysis::from_summary(&json, &table.outcome_names).map_err(|message| MonteCarloError::File { path: json_path.display().to_string(), message })?;
         Ok(table)

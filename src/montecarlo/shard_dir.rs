@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::sampling::SamplingPlan;
 use super::{MonteCarloError, Shard, Study};
+use crate::model::input_file::{MAX_STUDY_FILE_BYTES, read_text};
 
 /// The manifest's file in a shard folder.
 pub const MANIFEST_FILE: &str = "shard.json";
@@ -73,7 +74,7 @@ impl Manifest {
     /// `folder`'s manifest; `None` when it has none (not a complete shard folder).
     pub fn read(folder: &Path) -> Result<Option<Manifest>, MonteCarloError> {
         let path = folder.join(MANIFEST_FILE);
-        match std::fs::read_to_string(&path) {
+        match read_text(&path, MAX_STUDY_FILE_BYTES) {
             Ok(text) => serde_json::from_str(&text).map(Some).map_err(|e| file_error(&path, e.to_string())),
             Err(error) if error.kind() == std::io::ErrorKind::NotFound => Ok(None),
             Err(error) => Err(file_error(&path, error.to_string())),

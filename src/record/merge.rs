@@ -18,6 +18,7 @@ use prost::Message;
 use super::schema::Event;
 use super::snapshot::RecordingPlan;
 use super::{Attachment, RecordError, RecordingConfig, RecordingSummary, geo, layout, topics, writer};
+use crate::model::input_file::{MAX_RECORDING_BYTES, read_bytes};
 
 /// One message as read from a shard's recording.
 struct Read {
@@ -43,7 +44,7 @@ struct Part {
 
 impl Part {
     fn read(path: &Path) -> Result<Part, RecordError> {
-        let bytes = std::fs::read(path).map_err(|e| RecordError::io(format!("cannot read {}", path.display()), e))?;
+        let bytes = read_bytes(path, MAX_RECORDING_BYTES).map_err(|e| RecordError::io(format!("cannot read {}", path.display()), e))?;
         super::check_is_mcap(path, &bytes)?;
         let unfinished = || RecordError::Config(format!("{}: not a finished recording (no summary): `skyfleet recover` it first", path.display()));
         let summary = mcap::read::Summary::read(&bytes)?.ok_or_else(unfinished)?;

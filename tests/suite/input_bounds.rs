@@ -7,28 +7,18 @@
 //! `SKYFLEET_BIN=/path/to/skyfleet` runs these tests against another build.
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
+use std::time::Duration;
 
 use crate::common;
-use common::{out_dir, skyfleet_binary};
+use common::out_dir;
 
 /// Longest a refusal may take before the test kills the command and fails (a hang guard).
 const HANG_GUARD: Duration = Duration::from_secs(10);
 
 /// Runs `skyfleet check PATH`, killing it after [`HANG_GUARD`].
 fn check_with_guard(path: &Path) -> Output {
-    let mut child = Command::new(skyfleet_binary()).arg("check").arg(path).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("runs");
-    let started = Instant::now();
-    while child.try_wait().expect("waits").is_none() {
-        if started.elapsed() > HANG_GUARD {
-            child.kill().expect("kills");
-            let _ = child.wait();
-            panic!("`skyfleet check {}` still running after {HANG_GUARD:?}", path.display());
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().expect("output")
+    common::skyfleet_within(HANG_GUARD, &[Path::new("check"), path])
 }
 
 #[track_caller]

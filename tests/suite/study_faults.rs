@@ -169,6 +169,32 @@ fn merge_refuses_a_table_with_non_finite_cells_naming_file_line_and_column() {
     skyfleet_ok(&["merge", shards[0].to_str().unwrap(), shards[1].to_str().unwrap(), "--out", folder.join("merged").to_str().unwrap(), "--quiet"]);
 }
 
+/// `merge` reads a shard's files bounded (issue #16, item 13): a named pipe in place of
+/// `outcomes.csv` or `summary.json` is refused in one line without opening it (before, the
+/// open blocked for ever), and nothing is merged.
+#[test]
+fn merge_refuses_a_named_pipe_in_a_shard_without_blocking() {
+    let folder = out_dir("study-faults", "merge-fifo");
+    let shards: Vec<PathBuf> = (0..2).map(|k| folder.join(format!("shard{k}"))).collect();
+    for (k, shard) in shards.iter().enumerate() {
+        let output = turn_study(shard, 1, &["--no-record", "--shard", &format!("{k}/2")]);
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    }
+    for name in ["outcomes.csv", "summary.json"] {
+        let file = shards[1].join(name);
+        let saved = std::fs::read(&file).unwrap();
+        std::fs::remove_file(&file).unwrap();
+        assert!(std::process::Command::new("mkfifo").arg(&file).status().expect("mkfifo runs").success());
+        let merged = folder.join("merged");
+        let args = ["merge", shards[0].to_str().unwrap(), shards[1].to_str().unwrap(), "--out", merged.to_str().unwrap(), "--quiet"];
+        let output = common::skyfleet_within(std::time::Duration::from_secs(10), &args);
+        assert_input_error(&output, &[&format!("{}: not a regular file (a named pipe)", file.display())]);
+        assert!(!merged.exists(), "nothing merged");
+        std::fs::remove_file(&file).unwrap();
+        std::fs::write(&file, saved).unwrap();
+    }
+}
+
 #[test]
 fn check_reports_every_bad_file_on_its_own_line_and_fails_if_any_is_bad() {
     let folder = out_dir("study-faults", "check-many");

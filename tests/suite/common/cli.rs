@@ -2,7 +2,8 @@
 
 use std::ffi::OsStr;
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 /// The binary under test: the one these tests were built with, or `SKYFLEET_BIN` (another
 /// build, e.g. main's, to see a test fail before its fix).
@@ -13,6 +14,24 @@ pub fn skyfleet_binary() -> PathBuf {
 /// Runs `skyfleet ARGS` and returns what it did.
 pub fn skyfleet<S: AsRef<OsStr>>(args: &[S]) -> Output {
     Command::new(skyfleet_binary()).args(args).output().expect("skyfleet runs")
+}
+
+/// Runs `skyfleet ARGS` like [`skyfleet`], but kills it and fails the test if it is still
+/// running after `guard` (a hang guard for inputs that could block).
+#[track_caller]
+pub fn skyfleet_within<S: AsRef<OsStr>>(guard: Duration, args: &[S]) -> Output {
+    let mut child = Command::new(skyfleet_binary()).args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("skyfleet runs");
+    let started = Instant::now();
+    while child.try_wait().expect("waits").is_none() {
+        if started.elapsed() > guard {
+            child.kill().expect("kills");
+            let _ = child.wait();
+            let shown: Vec<_> = args.iter().map(|arg| arg.as_ref().to_string_lossy()).collect();
+            panic!("`skyfleet {}` still running after {guard:?}", shown.join(" "));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("output")
 }
 
 /// Runs `skyfleet ARGS`, which must succeed; returns its stdout.
