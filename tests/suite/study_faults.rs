@@ -142,14 +142,20 @@ fn check_rejects_a_tolerance_that_is_not_positive_and_finite_at_its_line() {
     }
 }
 
-#[test]
-fn merge_refuses_a_table_with_non_finite_cells_naming_file_line_and_column() {
-    let folder = out_dir("study-faults", "merge");
+/// The turn study flown as shards 0/2 and 1/2 into `folder`/shard0 and shard1.
+fn two_shards(folder: &Path) -> Vec<PathBuf> {
     let shards: Vec<PathBuf> = (0..2).map(|k| folder.join(format!("shard{k}"))).collect();
     for (k, shard) in shards.iter().enumerate() {
         let output = turn_study(shard, 1, &["--no-record", "--shard", &format!("{k}/2")]);
         assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     }
+    shards
+}
+
+#[test]
+fn merge_refuses_a_table_with_non_finite_cells_naming_file_line_and_column() {
+    let folder = out_dir("study-faults", "merge");
+    let shards = two_shards(&folder);
     let table = shards[1].join("outcomes.csv");
     let text = std::fs::read_to_string(&table).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
@@ -175,11 +181,7 @@ fn merge_refuses_a_table_with_non_finite_cells_naming_file_line_and_column() {
 #[test]
 fn merge_refuses_a_named_pipe_in_a_shard_without_blocking() {
     let folder = out_dir("study-faults", "merge-fifo");
-    let shards: Vec<PathBuf> = (0..2).map(|k| folder.join(format!("shard{k}"))).collect();
-    for (k, shard) in shards.iter().enumerate() {
-        let output = turn_study(shard, 1, &["--no-record", "--shard", &format!("{k}/2")]);
-        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
-    }
+    let shards = two_shards(&folder);
     for name in ["outcomes.csv", "summary.json"] {
         let file = shards[1].join(name);
         let saved = std::fs::read(&file).unwrap();
