@@ -4,11 +4,21 @@
 //! propulsion); [`block_outputs`] chains the same bridges for one aircraft, for the
 //! recorder's watch samples. These outputs are for observers only: the step itself
 //! computes every block at every stage inside `FlightModel::derivative`.
+//!
+//! Each set's system runs its block over the fleet as the step does: in parts on the
+//! fleet's pool, each part [`LANES`] aircraft at a time through the same generic block
+//! functions over `F64s` (`skyfleet_model::batch`), so every aircraft gets exactly the bits
+//! of its bridge, which also serves the rest of a part and mixed batches.
 
 use bevy_ecs::prelude::*;
+use rayon::prelude::*;
 
 use crate::components::*;
+use skyfleet_model::aero::AeroOutputs;
 use skyfleet_model::airspeed;
+use skyfleet_model::batch::{self, RowKernel};
+use skyfleet_model::maths::lanes::{InstructionSet, LANES};
+use skyfleet_model::maths::{F64s, Gather};
 use skyfleet_model::flight_model::FlightEnvironment;
 use skyfleet_model::motion::FlightPathTrig;
 use skyfleet_model::{Controls, FlightModel, State};
@@ -35,6 +45,12 @@ fn flight_environment(environment: &EnvironmentOut) -> FlightEnvironment {
 pub fn aerodynamics_outputs(model: &FlightModel, x: &State, u: &Controls, environment: &EnvironmentOut) -> AeroOut {
     let prepared = model.prepare(u);
     let (outputs, alpha_dot_radps) = model.aerodynamics_block(x, &prepared, &flight_environment(environment), &FlightPathTrig::new(x));
+    aero_out(&outputs, alpha_dot_radps)
+}
+
+/// The component of the block's outputs and α̇.
+#[inline(always)]
+fn aero_out(outputs: &AeroOutputs, alpha_dot_radps: f64) -> AeroOut {
     AeroOut {
         lift_n: outputs.lift_n,
         drag_n: outputs.drag_n,
@@ -68,27 +84,142 @@ pub fn block_outputs(model: &FlightModel, x: &State, u: &Controls) -> BlockOutpu
     }
 }
 
-/// [`ObserveSet::Environment`](crate::schedule::ObserveSet).
-pub fn observe_environment(models: Res<ModelTable>, mut query: Query<(&FlightState, &Aircraft, &mut EnvironmentOut)>) {
-    for (state, aircraft, mut environment) in &mut query {
-        *environment = environment_outputs(&models.0[aircraft.model.0 as usize], &state.0);
+/// [`ObserveSet::Environment`](crate::schedule::ObserveSet), in lanes on the pool.
+pub fn observe_environment(models: Res<ModelTable>, workers: Res<WorkerPool>, mut query: Query<(&FlightState, &Aircraft, &mut EnvironmentOut)>) {
+    for (states, aircraft, mut out) in query.contiguous_iter_mut().expect("fleet components use table storage") {
+        fill_rows(&workers, &EnvironmentRows { rows: TableRows { models: &models.0, aircraft, states } }, &mut out);
     }
 }
 
-/// [`ObserveSet::Aerodynamics`](crate::schedule::ObserveSet).
+/// [`ObserveSet::Aerodynamics`](crate::schedule::ObserveSet), in lanes on the pool.
 pub fn observe_aerodynamics(
     models: Res<ModelTable>,
+    workers: Res<WorkerPool>,
     mut query: Query<(&FlightState, &ControlInputs, &Aircraft, &EnvironmentOut, &mut AeroOut)>,
 ) {
-    for (state, controls, aircraft, environment, mut aero) in &mut query {
-        *aero = aerodynamics_outputs(&models.0[aircraft.model.0 as usize], &state.0, &controls.0, environment);
+    for (states, controls, aircraft, environment, mut out) in query.contiguous_iter_mut().expect("fleet components use table storage") {
+        fill_rows(&workers, &AeroRows { rows: TableRows { models: &models.0, aircraft, states }, controls, environment }, &mut out);
     }
 }
 
-/// [`ObserveSet::Propulsion`](crate::schedule::ObserveSet).
-pub fn observe_propulsion(models: Res<ModelTable>, mut query: Query<(&FlightState, &Aircraft, &EnvironmentOut, &mut PropulsionOut)>) {
-    for (state, aircraft, environment, mut propulsion) in &mut query {
-        *propulsion = propulsion_outputs(&models.0[aircraft.model.0 as usize], &state.0, environment);
+/// [`ObserveSet::Propulsion`](crate::schedule::ObserveSet), in lanes on the pool.
+pub fn observe_propulsion(
+    models: Res<ModelTable>,
+    workers: Res<WorkerPool>,
+    mut query: Query<(&FlightState, &Aircraft, &EnvironmentOut, &mut PropulsionOut)>,
+) {
+    for (states, aircraft, environment, mut out) in query.contiguous_iter_mut().expect("fleet components use table storage") {
+        fill_rows(&workers, &PropulsionRows { rows: TableRows { models: &models.0, aircraft, states }, environment }, &mut out);
+    }
+}
+
+/// Fills one table's output column with `kernel`'s values: in parts on the pool above its
+/// threshold, each part in batches of lanes ([`batch::compute_rows`]); the bits never
+/// depend on the split or the instruction set.
+fn fill_rows<K: RowKernel + Sync>(workers: &WorkerPool, kernel: &K, out: &mut [K::Out])
+where
+    K::Out: Send,
+{
+    let set = InstructionSet::detected();
+    let Some(pool) = workers.pool.as_ref().filter(|_| out.len() >= workers.parallel_threshold) else {
+        return batch::compute_rows(set, kernel, 0, out);
+    };
+    let chunk = workers.chunk_for(out.len());
+    pool.install(|| out.par_chunks_mut(chunk).enumerate().for_each(|(part, values)| batch::compute_rows(set, kernel, part * chunk, values)));
+}
+
+/// The rows of one table every block reads: the model and x of each aircraft.
+struct TableRows<'a> {
+    models: &'a [FlightModel],
+    aircraft: &'a [Aircraft],
+    states: &'a [FlightState],
+}
+
+impl TableRows<'_> {
+    #[inline(always)]
+    fn model(&self, row: usize) -> &FlightModel {
+        &self.models[self.aircraft[row].model.0 as usize]
+    }
+
+    #[inline(always)]
+    fn states(&self, first_row: usize) -> State<F64s> {
+        State::gather(std::array::from_fn(|lane| &self.states[first_row + lane].0))
+    }
+}
+
+/// The environment as a batch of blocks reads it, rebuilt lane by lane from its outputs.
+#[inline(always)]
+fn flight_environments(environment: &[EnvironmentOut], first_row: usize) -> FlightEnvironment<F64s> {
+    let each: [FlightEnvironment; LANES] = std::array::from_fn(|lane| flight_environment(&environment[first_row + lane]));
+    Gather::gather(each.each_ref())
+}
+
+struct EnvironmentRows<'a> {
+    rows: TableRows<'a>,
+}
+
+impl RowKernel for EnvironmentRows<'_> {
+    type Out = EnvironmentOut;
+    #[inline(always)]
+    fn model(&self, row: usize) -> &FlightModel {
+        self.rows.model(row)
+    }
+    fn one(&self, row: usize) -> EnvironmentOut {
+        environment_outputs(self.model(row), &self.rows.states[row].0)
+    }
+    #[inline(always)]
+    fn batch(&self, model: &FlightModel<F64s>, first_row: usize) -> [EnvironmentOut; LANES] {
+        let x = self.rows.states(first_row);
+        let block = model.environment_block(&x);
+        let speeds = airspeed::airspeeds(x.airspeed_mps, &block.outputs.atmosphere);
+        std::array::from_fn(|lane| EnvironmentOut::new(&block.outputs.lane(lane), &speeds.lane(lane)))
+    }
+}
+
+struct AeroRows<'a> {
+    rows: TableRows<'a>,
+    controls: &'a [ControlInputs],
+    environment: &'a [EnvironmentOut],
+}
+
+impl RowKernel for AeroRows<'_> {
+    type Out = AeroOut;
+    #[inline(always)]
+    fn model(&self, row: usize) -> &FlightModel {
+        self.rows.model(row)
+    }
+    fn one(&self, row: usize) -> AeroOut {
+        aerodynamics_outputs(self.model(row), &self.rows.states[row].0, &self.controls[row].0, &self.environment[row])
+    }
+    #[inline(always)]
+    fn batch(&self, model: &FlightModel<F64s>, first_row: usize) -> [AeroOut; LANES] {
+        let x = self.rows.states(first_row);
+        let u = Controls::gather(std::array::from_fn(|lane| &self.controls[first_row + lane].0));
+        let environment = flight_environments(self.environment, first_row);
+        let (outputs, alpha_dot_radps) = model.aerodynamics_block(&x, &model.prepare(&u), &environment, &FlightPathTrig::new(&x));
+        std::array::from_fn(|lane| aero_out(&outputs.lane(lane), alpha_dot_radps.lane(lane)))
+    }
+}
+
+struct PropulsionRows<'a> {
+    rows: TableRows<'a>,
+    environment: &'a [EnvironmentOut],
+}
+
+impl RowKernel for PropulsionRows<'_> {
+    type Out = PropulsionOut;
+    #[inline(always)]
+    fn model(&self, row: usize) -> &FlightModel {
+        self.rows.model(row)
+    }
+    fn one(&self, row: usize) -> PropulsionOut {
+        propulsion_outputs(self.model(row), &self.rows.states[row].0, &self.environment[row])
+    }
+    #[inline(always)]
+    fn batch(&self, model: &FlightModel<F64s>, first_row: usize) -> [PropulsionOut; LANES] {
+        let x = self.rows.states(first_row);
+        let outputs = model.propulsion_block(&x, &flight_environments(self.environment, first_row));
+        std::array::from_fn(|lane| PropulsionOut(outputs.lane(lane)))
     }
 }
 

@@ -18,7 +18,9 @@
 //! ticks only, for reports and recorders (`observe.rs`); they never feed the step.
 //!
 //! **Where work runs.** The systems run one after the other on the calling thread, in this
-//! order; each is data-parallel over the fleet on the fleet's `WorkerPool` (rayon) inside.
+//! order; the Pilots, Observe and Step systems are data-parallel over the fleet on the
+//! fleet's `WorkerPool` (rayon) inside (Observe and Step in batches of vector lanes); Events
+//! and Output run on the calling thread.
 //! Plugins (recording, Monte Carlo) add their systems to these sets (`Fleet::add_plugin`).
 
 use bevy_ecs::prelude::*;

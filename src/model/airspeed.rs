@@ -4,7 +4,7 @@
 //! Subsonic only (eq 1.78 is the isentropic pitot relation); callers keep M < 1.
 
 use super::environment::{Atmosphere, GAMMA_AIR, P0_PA, R_AIR, T0_K};
-use crate::maths::{self, lanes::LANES, pow_positive};
+use crate::maths::{self, lanes::LANES, pow_positive, Real};
 
 /// γ/(γ − 1) = 3.5 for air.
 const GAMMA_OVER_GM1: f64 = GAMMA_AIR / (GAMMA_AIR - 1.0);
@@ -13,25 +13,26 @@ const HALF_GM1: f64 = (GAMMA_AIR - 1.0) / 2.0;
 
 /// Eq 1.75: equivalent airspeed V_EAS = V √σ, m/s.
 #[inline]
-pub fn equivalent_airspeed_mps(true_airspeed_mps: f64, atmosphere: &Atmosphere) -> f64 {
+pub fn equivalent_airspeed_mps<R: Real>(true_airspeed_mps: R, atmosphere: &Atmosphere<R>) -> R {
     true_airspeed_mps * atmosphere.sigma_rel.sqrt()
 }
 
 /// Eq 1.79: stagnation temperature ratio T′/T = 1 + (γ−1)/2 M².
 #[inline]
-pub fn stagnation_temperature_ratio(mach: f64) -> f64 {
-    1.0 + HALF_GM1 * mach * mach
+pub fn stagnation_temperature_ratio<R: Real>(mach: R) -> R {
+    // (M (γ−1)/2) M + 1: the bits of 1 + (γ−1)/2 M² written left to right (× and + commute exactly).
+    mach * HALF_GM1 * mach + 1.0
 }
 
 /// Eq 1.78: stagnation (pitot) pressure ratio P′/P = (1 + (γ−1)/2 M²)^(γ/(γ−1)), subsonic.
 #[inline]
-pub fn stagnation_pressure_ratio(mach: f64) -> f64 {
-    pow_positive(stagnation_temperature_ratio(mach), GAMMA_OVER_GM1)
+pub fn stagnation_pressure_ratio<R: Real>(mach: R) -> R {
+    stagnation_temperature_ratio(mach).pow_positive(GAMMA_OVER_GM1)
 }
 
 /// Eq 1.77: impact pressure Q_c = P′ − P, Pa.
 #[inline]
-pub fn impact_pressure_pa(mach: f64, static_pressure_pa: f64) -> f64 {
+pub fn impact_pressure_pa<R: Real>(mach: R, static_pressure_pa: R) -> R {
     static_pressure_pa * (stagnation_pressure_ratio(mach) - 1.0)
 }
 
@@ -39,9 +40,9 @@ pub fn impact_pressure_pa(mach: f64, static_pressure_pa: f64) -> f64 {
 /// V_CAS = √( 2γ/(γ−1) · R T0 · [ (Q_c/P0 + 1)^((γ−1)/γ) − 1 ] ), m/s.
 /// At sea level this returns V exactly; at Q_c = 0 it returns 0.
 #[inline]
-pub fn calibrated_airspeed_from_impact_pressure_mps(impact_pressure_pa: f64) -> f64 {
-    let bracket = pow_positive(impact_pressure_pa / P0_PA + 1.0, 1.0 / GAMMA_OVER_GM1) - 1.0;
-    (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K * bracket).sqrt()
+pub fn calibrated_airspeed_from_impact_pressure_mps<R: Real>(impact_pressure_pa: R) -> R {
+    let bracket = (impact_pressure_pa / P0_PA + 1.0).pow_positive(1.0 / GAMMA_OVER_GM1) - 1.0;
+    (bracket * (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K)).sqrt()
 }
 
 /// Eq 1.76 exactly as printed (no "−1"; gives 760.92 m/s at V = 0). Kept only so the
@@ -51,22 +52,35 @@ pub fn calibrated_airspeed_as_printed_mps(impact_pressure_pa: f64) -> f64 {
     (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K * bracket).sqrt()
 }
 
-/// All airspeeds and pitot quantities at one flight condition.
+/// All airspeeds and pitot quantities at one flight condition (one aircraft, or a batch in
+/// lanes: [`crate::maths::F64s`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Airspeeds {
-    pub true_airspeed_mps: f64,
-    pub mach: f64,
-    pub equivalent_airspeed_mps: f64,
-    pub calibrated_airspeed_mps: f64,
+pub struct Airspeeds<R = f64> {
+    pub true_airspeed_mps: R,
+    pub mach: R,
+    pub equivalent_airspeed_mps: R,
+    pub calibrated_airspeed_mps: R,
     /// Dynamic pressure q̄ = ρV²/2, Pa (eq 1.38).
-    pub dynamic_pressure_pa: f64,
-    pub impact_pressure_pa: f64,
-    pub stagnation_pressure_pa: f64,
-    pub stagnation_temperature_k: f64,
+    pub dynamic_pressure_pa: R,
+    pub impact_pressure_pa: R,
+    pub stagnation_pressure_pa: R,
+    pub stagnation_temperature_k: R,
 }
 
+crate::lane_accessor!(Airspeeds {
+    true_airspeed_mps,
+    mach,
+    equivalent_airspeed_mps,
+    calibrated_airspeed_mps,
+    dynamic_pressure_pa,
+    impact_pressure_pa,
+    stagnation_pressure_pa,
+    stagnation_temperature_k,
+});
+
 /// Eqs 1.75–1.79 at a true airspeed in a given atmosphere.
-pub fn airspeeds(true_airspeed_mps: f64, atmosphere: &Atmosphere) -> Airspeeds {
+#[inline(always)]
+pub fn airspeeds<R: Real>(true_airspeed_mps: R, atmosphere: &Atmosphere<R>) -> Airspeeds<R> {
     let mach = true_airspeed_mps / atmosphere.speed_of_sound_mps;
     let impact = impact_pressure_pa(mach, atmosphere.pressure_pa);
     Airspeeds {
@@ -74,7 +88,7 @@ pub fn airspeeds(true_airspeed_mps: f64, atmosphere: &Atmosphere) -> Airspeeds {
         mach,
         equivalent_airspeed_mps: equivalent_airspeed_mps(true_airspeed_mps, atmosphere),
         calibrated_airspeed_mps: calibrated_airspeed_from_impact_pressure_mps(impact),
-        dynamic_pressure_pa: 0.5 * atmosphere.density_kgpm3 * true_airspeed_mps * true_airspeed_mps,
+        dynamic_pressure_pa: atmosphere.density_kgpm3 * 0.5 * true_airspeed_mps * true_airspeed_mps,
         impact_pressure_pa: impact,
         stagnation_pressure_pa: atmosphere.pressure_pa + impact,
         stagnation_temperature_k: atmosphere.temperature_k * stagnation_temperature_ratio(mach),

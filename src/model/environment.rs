@@ -106,7 +106,7 @@ pub struct EnvironmentOutputs<R = f64> {
     pub gravity_mps2: R,
 }
 
-crate::lane_accessor!(Atmosphere {
+crate::lane_struct!(Atmosphere {
     geopotential_altitude_m,
     temperature_k,
     pressure_pa,
@@ -116,7 +116,7 @@ crate::lane_accessor!(Atmosphere {
     theta_rel,
     sigma_rel,
 });
-crate::lane_accessor!(EnvironmentOutputs { atmosphere, gravity_mps2 });
+crate::lane_struct!(EnvironmentOutputs { atmosphere, gravity_mps2 });
 
 /// Eq 1.12: geopotential altitude H = r0 h/(r0 + h) from geometric h, both in m.
 #[inline(always)]

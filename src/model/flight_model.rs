@@ -71,6 +71,8 @@ pub struct FlightEnvironment<R = f64> {
     pub dynamic_pressure_pa: R,
 }
 
+crate::lane_gather!(FlightEnvironment { outputs, mach, dynamic_pressure_pa });
+
 /// The controls u as the stages of one step use them: u-only terms evaluated once.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PreparedControls<R = f64> {

@@ -23,6 +23,7 @@
 //! - [`validity`]: the model's domain (V > 0, H ≤ 20 km, M < 1) and accuracy marks.
 //! - [`integrator`]: fixed-step Euler, RK2 and RK4 over the derivative.
 //! - [`pilot`]: what flies an aircraft: scheduled control signals and the autopilot.
+//! - [`batch`]: runs of aircraft in batches of lanes, the models' constants gathered once.
 //! - [`step`]: one aircraft's (or a batch's) step with validity and ground checks: the
 //!   kernel every engine runs.
 //! - [`trim`]: equilibria (the closed-form level trim and a general Newton trim).
@@ -49,6 +50,7 @@ pub mod validity;
 
 pub mod integrator;
 pub mod pilot;
+pub mod batch;
 pub mod step;
 
 pub mod linear;

@@ -14,6 +14,7 @@ use crate::environment::{self, AltitudeTerms, MAX_GEOPOTENTIAL_M};
 use crate::propulsion::IDLE_SPEED;
 use crate::validity::{self, DomainExit, MAX_ALPHA_RAD};
 use crate::{Controls, FlightModel, PreparedControls, State, StateTerms};
+use crate::batch::BatchModels;
 
 pub use crate::validity::{MACH_LIMIT, MACH_WARNING};
 
@@ -178,30 +179,11 @@ impl<'a, I: Iterator<Item = Lane<'a>>> LaneKernel for AllBatches<I> {
                 return changed;
             }
             let mut batch = batch.map(|lane| lane.expect("checked: every lane is filled"));
-            changed += match models.of(&batch) {
+            changed += match models.of(std::array::from_fn(|lane| batch[lane].model)) {
                 Some(model) => advance_batch(model, integrator, dt_s, time_s, &mut batch),
                 None => batch.into_iter().map(|lane| usize::from(advance_lane(integrator, dt_s, time_s, lane).any())).sum(),
             };
         }
-    }
-}
-
-/// The constants of the last batch in lanes, gathered again only when a batch flies other
-/// models (a fleet of one aircraft type gathers them once per run of rows).
-#[derive(Default)]
-struct BatchModels {
-    last: Option<([*const FlightModel; LANES], FlightModel<F64s>)>,
-}
-
-impl BatchModels {
-    /// The batch's models in lanes, or `None` when they do not share their options.
-    #[inline(always)]
-    fn of(&mut self, batch: &[Lane<'_>; LANES]) -> Option<&FlightModel<F64s>> {
-        let identities: [*const FlightModel; LANES] = std::array::from_fn(|lane| std::ptr::from_ref(batch[lane].model));
-        if !matches!(&self.last, Some((last, _)) if *last == identities) {
-            self.last = FlightModel::gather(std::array::from_fn(|lane| batch[lane].model)).map(|model| (identities, model));
-        }
-        self.last.as_ref().map(|(_, model)| model)
     }
 }
 

@@ -257,3 +257,66 @@ fn trackers_followed_in_lanes_end_with_the_bits_of_one_by_one_updates() {
         assert_eq!(format!("{lanes:?}"), format!("{scalar:?}"), "sample {index}");
     }
 }
+
+/// Every field of an observation's block outputs, as bits.
+fn output_bits(observation: &skyfleet::systems::Observation) -> Vec<u64> {
+    let e = &observation.environment;
+    let a = &observation.aero;
+    let p = &observation.propulsion.0;
+    [
+        e.geopotential_altitude_m,
+        e.temperature_k,
+        e.pressure_pa,
+        e.density_kgpm3,
+        e.speed_of_sound_mps,
+        e.gravity_mps2,
+        e.mach,
+        e.dynamic_pressure_pa,
+        e.equivalent_airspeed_mps,
+        e.calibrated_airspeed_mps,
+        a.lift_n,
+        a.drag_n,
+        a.pitching_moment_nm,
+        a.rolling_moment_nm,
+        a.lift_coefficient,
+        a.alpha_dot_radps,
+        p.thrust_total_n,
+        p.fuel_flow_total_kgps,
+    ]
+    .map(f64::to_bits)
+    .to_vec()
+}
+
+#[test]
+fn observations_in_lanes_on_the_pool_give_every_aircraft_its_bridges_bits() {
+    use skyfleet::systems::observe::block_outputs;
+    use skyfleet::systems::{Fleet, FleetConfig, PropulsionOut};
+    let models = mixed_models();
+    // Mixed batches, the special aircraft (NaN airspeed, landed, stratosphere), 45 + 45
+    // rows: parts of 20 rows on two workers, so batches start off the lane grid and every
+    // part has a remainder.
+    let mut aircraft = fleet(&models[0]);
+    aircraft.extend(fleet(&models[0]));
+    let config = FleetConfig { threads: 2, observe_every: 1, parallel_threshold: 16, chunk_size: 20, ..FleetConfig::default() };
+    let mut engine = Fleet::new(config).unwrap();
+    let refs: Vec<_> = models.iter().map(|model| engine.add_model(model.clone())).collect();
+    let kinds: Vec<usize> = (0..aircraft.len()).map(|index| if index < 24 { 0 } else { [0, 1, 0, 2, 3, 1][index % 6] }).collect();
+    engine.spawn(aircraft.iter().zip(&kinds).map(|((x, u, _), kind)| (refs[*kind], *x, *u)));
+    for _ in 0..3 {
+        engine.step();
+        let observations = engine.observations();
+        assert_eq!(observations.len(), aircraft.len());
+        for (observation, kind) in observations.iter().zip(&kinds) {
+            let bridges = block_outputs(&models[*kind], &observation.state, &observation.controls);
+            let expected = skyfleet::systems::Observation {
+                environment: bridges.environment,
+                aero: bridges.aero,
+                propulsion: PropulsionOut(bridges.propulsion.0),
+                ..*observation
+            };
+            assert_eq!(output_bits(observation), output_bits(&expected), "aircraft {:?}", observation.aircraft);
+        }
+        let mach = observations[0].environment.mach;
+        assert!(mach > 0.6 && mach < 0.8, "observed Mach {mach}");
+    }
+}

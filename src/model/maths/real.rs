@@ -297,6 +297,16 @@ macro_rules! lane_accessor {
     };
 }
 
+/// [`lane_accessor!`] and [`lane_gather!`] of the same fields: a struct that goes into lanes
+/// and comes back out of them.
+#[macro_export]
+macro_rules! lane_struct {
+    ($name:ident { $($field:ident),* $(,)? }) => {
+        $crate::lane_accessor!($name { $($field),* });
+        $crate::lane_gather!($name { $($field),* });
+    };
+}
+
 /// A batch's values gathered from one value per aircraft: [`F64s`] from `f64`, and each
 /// struct of constants over [`F64s`] from the same struct over `f64` ([`lane_gather!`]).
 pub trait Gather: Sized {

@@ -1,0 +1,77 @@
+//! Runs of aircraft, [`LANES`] at a time: per-aircraft values computed in vector lanes for
+//! every batch whose models share their options, one by one otherwise and for the rest of
+//! the run. The step ([`crate::step`]) and the engine's observations (Table 1.2's outputs at
+//! t_k, `systems/observe.rs`) run through it.
+
+use crate::flight_model::FlightModel;
+use crate::maths::lanes::{run_on, InstructionSet, LaneKernel, LANES};
+use crate::maths::F64s;
+
+/// The constants of the last batch in lanes, gathered again only when a batch flies other
+/// models (a fleet of one aircraft type gathers them once per run of rows).
+#[derive(Default)]
+pub struct BatchModels {
+    last: Option<([*const FlightModel; LANES], FlightModel<F64s>)>,
+}
+
+impl BatchModels {
+    /// The batch's models in lanes, or `None` when they do not share their options.
+    #[inline(always)]
+    pub fn of(&mut self, models: [&FlightModel; LANES]) -> Option<&FlightModel<F64s>> {
+        let identities: [*const FlightModel; LANES] = models.map(std::ptr::from_ref);
+        if !matches!(&self.last, Some((last, _)) if *last == identities) {
+            self.last = FlightModel::gather(models).map(|model| (identities, model));
+        }
+        self.last.as_ref().map(|(_, model)| model)
+    }
+}
+
+/// One value per aircraft of a run of rows. `batch` must give, lane by lane, exactly the
+/// bits of `one` (it calls the same generic block functions over [`F64s`]).
+pub trait RowKernel {
+    type Out;
+    /// The model aircraft `row` flies.
+    fn model(&self, row: usize) -> &FlightModel;
+    /// The value of aircraft `row` on its own.
+    fn one(&self, row: usize) -> Self::Out;
+    /// The values of aircraft `first_row..first_row + LANES`, which fly `model` in lanes.
+    fn batch(&self, model: &FlightModel<F64s>, first_row: usize) -> [Self::Out; LANES];
+}
+
+/// Fills `out[i]` with `kernel`'s value of row `first_row + i`, in lanes compiled for
+/// `set` (one the CPU has; any other runs the baseline). The bits never depend on `set`,
+/// nor on where the run starts.
+pub fn compute_rows<K: RowKernel>(set: InstructionSet, kernel: &K, first_row: usize, out: &mut [K::Out]) {
+    run_on(set, Rows { kernel, first_row, out });
+}
+
+struct Rows<'a, K: RowKernel> {
+    kernel: &'a K,
+    first_row: usize,
+    out: &'a mut [K::Out],
+}
+
+impl<K: RowKernel> LaneKernel for Rows<'_, K> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        let Rows { kernel, first_row, out } = self;
+        let mut models = BatchModels::default();
+        let rest_first = first_row + out.len() / LANES * LANES;
+        let mut batches = out.chunks_exact_mut(LANES);
+        for (index, values) in batches.by_ref().enumerate() {
+            let first = first_row + index * LANES;
+            match models.of(std::array::from_fn(|lane| kernel.model(first + lane))) {
+                Some(model) => {
+                    for (slot, value) in values.iter_mut().zip(kernel.batch(model, first)) {
+                        *slot = value;
+                    }
+                }
+                None => values.iter_mut().enumerate().for_each(|(lane, slot)| *slot = kernel.one(first + lane)),
+            }
+        }
+        for (offset, slot) in batches.into_remainder().iter_mut().enumerate() {
+            *slot = kernel.one(rest_first + offset);
+        }
+    }
+}
