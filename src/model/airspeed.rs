@@ -12,26 +12,26 @@ const GAMMA_OVER_GM1: f64 = GAMMA_AIR / (GAMMA_AIR - 1.0);
 const HALF_GM1: f64 = (GAMMA_AIR - 1.0) / 2.0;
 
 /// Eq 1.75: equivalent airspeed V_EAS = V √σ, m/s.
-#[inline]
+#[inline(always)]
 pub fn equivalent_airspeed_mps<R: Real>(true_airspeed_mps: R, atmosphere: &Atmosphere<R>) -> R {
     true_airspeed_mps * atmosphere.sigma_rel.sqrt()
 }
 
 /// Eq 1.79: stagnation temperature ratio T′/T = 1 + (γ−1)/2 M².
-#[inline]
+#[inline(always)]
 pub fn stagnation_temperature_ratio<R: Real>(mach: R) -> R {
     // (M (γ−1)/2) M + 1: the bits of 1 + (γ−1)/2 M² written left to right (× and + commute exactly).
     mach * HALF_GM1 * mach + 1.0
 }
 
 /// Eq 1.78: stagnation (pitot) pressure ratio P′/P = (1 + (γ−1)/2 M²)^(γ/(γ−1)), subsonic.
-#[inline]
+#[inline(always)]
 pub fn stagnation_pressure_ratio<R: Real>(mach: R) -> R {
     stagnation_temperature_ratio(mach).pow_positive(GAMMA_OVER_GM1)
 }
 
 /// Eq 1.77: impact pressure Q_c = P′ − P, Pa.
-#[inline]
+#[inline(always)]
 pub fn impact_pressure_pa<R: Real>(mach: R, static_pressure_pa: R) -> R {
     static_pressure_pa * (stagnation_pressure_ratio(mach) - 1.0)
 }
@@ -39,7 +39,7 @@ pub fn impact_pressure_pa<R: Real>(mach: R, static_pressure_pa: R) -> R {
 /// Eq 1.76 **as corrected** (SPEC_NOTES §0 #6): the "−1" inside the root is restored,
 /// V_CAS = √( 2γ/(γ−1) · R T0 · [ (Q_c/P0 + 1)^((γ−1)/γ) − 1 ] ), m/s.
 /// At sea level this returns V exactly; at Q_c = 0 it returns 0.
-#[inline]
+#[inline(always)]
 pub fn calibrated_airspeed_from_impact_pressure_mps<R: Real>(impact_pressure_pa: R) -> R {
     let bracket = (impact_pressure_pa / P0_PA + 1.0).pow_positive(1.0 / GAMMA_OVER_GM1) - 1.0;
     (bracket * (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K)).sqrt()
@@ -110,14 +110,14 @@ pub enum SpeedSpec {
 }
 
 /// Inverse of eq 1.76: impact pressure from a calibrated airspeed, Pa.
-#[inline]
+#[inline(always)]
 pub fn impact_pressure_from_calibrated_pa(calibrated_airspeed_mps: f64) -> f64 {
     let bracket = calibrated_airspeed_mps * calibrated_airspeed_mps / (2.0 * GAMMA_OVER_GM1 * R_AIR * T0_K);
     P0_PA * (pow_positive(1.0 + bracket, GAMMA_OVER_GM1) - 1.0)
 }
 
 /// Inverse of eqs 1.77–1.78: Mach number from impact pressure and static pressure.
-#[inline]
+#[inline(always)]
 pub fn mach_from_impact_pressure(impact_pressure_pa: f64, static_pressure_pa: f64) -> f64 {
     let ratio = pow_positive(impact_pressure_pa / static_pressure_pa + 1.0, 1.0 / GAMMA_OVER_GM1);
     ((ratio - 1.0) / HALF_GM1).sqrt()
