@@ -123,15 +123,20 @@ pub struct Lane<'a> {
 
 /// [`advance`] of one lane, its pilot (if any) first setting u_k from x_k and the air there.
 #[inline]
-pub fn advance_lane(integrator: Integrator, dt_s: f64, time_s: f64, lane: Lane<'_>) -> StepChange {
-    let Lane { model, state, controls, pilot, health } = lane;
-    if health.status != FlightStatus::Flying {
+pub fn advance_lane(integrator: Integrator, dt_s: f64, time_s: f64, mut lane: Lane<'_>) -> StepChange {
+    advance_lane_in_place(integrator, dt_s, time_s, &mut lane)
+}
+
+/// [`advance_lane`] through a reference to the lane (the batches of [`advance_all`]).
+#[inline]
+fn advance_lane_in_place(integrator: Integrator, dt_s: f64, time_s: f64, lane: &mut Lane<'_>) -> StepChange {
+    if lane.health.status != FlightStatus::Flying {
         return StepChange::default();
     }
-    if let Some(mut pilot) = pilot {
-        *controls = pilot.command(model, time_s, dt_s, state);
+    if let Some(pilot) = lane.pilot.as_mut() {
+        *lane.controls = pilot.command(lane.model, time_s, dt_s, lane.state);
     }
-    advance(model, integrator, dt_s, time_s, state, controls, health)
+    advance(lane.model, integrator, dt_s, time_s, lane.state, lane.controls, lane.health)
 }
 
 /// Advances every flying aircraft of `lanes` by `dt_s`, [`LANES`] at a time through the
@@ -167,24 +172,39 @@ impl<'a, I: Iterator<Item = Lane<'a>>> LaneKernel for AllBatches<I> {
     #[inline(always)]
     fn run(self) -> usize {
         let AllBatches { integrator, dt_s, time_s, lanes } = self;
-        let mut flying = lanes.filter(|lane| lane.health.status == FlightStatus::Flying).fuse();
+        // Windows of the flying lanes are collected into one buffer, then taken LANES at a
+        // time by reference: filling a batch array from the iterator and unwrapping it ran
+        // out of line and moved every lane twice (about a sixth of the kernel's time in a
+        // profile). The buffer stays small whatever the fleet.
+        let mut flying = lanes.filter(|lane| lane.health.status == FlightStatus::Flying);
+        let mut window: Vec<Lane<'a>> = Vec::with_capacity(WINDOW_LANES);
         let mut models = BatchModels::default();
         let mut changed = 0;
         loop {
-            let batch: [Option<Lane<'a>>; LANES] = std::array::from_fn(|_| flying.next());
-            if batch.iter().any(Option::is_none) {
-                for lane in batch.into_iter().flatten() {
-                    changed += usize::from(advance_lane(integrator, dt_s, time_s, lane).any());
-                }
+            window.clear();
+            window.extend(flying.by_ref().take(WINDOW_LANES));
+            let mut batches = window.chunks_exact_mut(LANES);
+            for batch in batches.by_ref() {
+                let batch: &mut [Lane<'a>; LANES] = batch.try_into().expect("chunks_exact_mut gives whole batches");
+                changed += match models.of(std::array::from_fn(|lane| batch[lane].model)) {
+                    Some(model) => advance_batch(model, integrator, dt_s, time_s, batch),
+                    None => one_by_one(integrator, dt_s, time_s, batch),
+                };
+            }
+            changed += one_by_one(integrator, dt_s, time_s, batches.into_remainder());
+            if window.len() < WINDOW_LANES {
                 return changed;
             }
-            let mut batch = batch.map(|lane| lane.expect("checked: every lane is filled"));
-            changed += match models.of(std::array::from_fn(|lane| batch[lane].model)) {
-                Some(model) => advance_batch(model, integrator, dt_s, time_s, &mut batch),
-                None => batch.into_iter().map(|lane| usize::from(advance_lane(integrator, dt_s, time_s, lane).any())).sum(),
-            };
         }
     }
+}
+
+/// Lanes collected at a time by [`advance_all`] (a whole number of batches).
+const WINDOW_LANES: usize = 16 * LANES;
+
+/// [`advance_lane`] of each of `lanes`; how many changed status or warnings.
+fn one_by_one(integrator: Integrator, dt_s: f64, time_s: f64, lanes: &mut [Lane<'_>]) -> usize {
+    lanes.iter_mut().map(|lane| usize::from(advance_lane_in_place(integrator, dt_s, time_s, lane).any())).sum()
 }
 
 /// [`LANES`] flying aircraft through one step in vector lanes: the first stage's
