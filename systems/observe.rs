@@ -18,7 +18,9 @@ use skyfleet_model::aero::AeroOutputs;
 use skyfleet_model::airspeed;
 use skyfleet_model::batch::{self, RowKernel};
 use skyfleet_model::maths::lanes::{InstructionSet, LANES};
-use skyfleet_model::maths::{F64s, Gather};
+use skyfleet_model::airspeed::Airspeeds;
+use skyfleet_model::environment::EnvironmentOutputs;
+use skyfleet_model::maths::{F64s, Gather, Real};
 use skyfleet_model::flight_model::FlightEnvironment;
 use skyfleet_model::motion::FlightPathTrig;
 use skyfleet_model::{Controls, FlightModel, State};
@@ -26,9 +28,16 @@ use skyfleet_model::{Controls, FlightModel, State};
 /// Flight Environment block (eqs 1.10–1.17): atmosphere and g at h, then the air data at V
 /// (eqs 1.75–1.79).
 pub fn environment_outputs(model: &FlightModel, x: &State) -> EnvironmentOut {
+    let (outputs, speeds) = environment_and_airspeeds(model, x);
+    EnvironmentOut::new(&outputs, &speeds)
+}
+
+/// The environment block and the air data at V, for one aircraft or a batch in lanes.
+#[inline(always)]
+fn environment_and_airspeeds<R: Real>(model: &FlightModel<R>, x: &State<R>) -> (EnvironmentOutputs<R>, Airspeeds<R>) {
     let block = model.environment_block(x);
     let speeds = airspeed::airspeeds(x.airspeed_mps, &block.outputs.atmosphere);
-    EnvironmentOut::new(&block.outputs, &speeds)
+    (block.outputs, speeds)
 }
 
 /// The environment as the other blocks read it, rebuilt from its outputs.
@@ -43,9 +52,14 @@ fn flight_environment(environment: &EnvironmentOut) -> FlightEnvironment {
 /// Aerodynamics block (eqs 1.38–1.74): forces, moments and α̇ (closed-form loop) from x, u
 /// and the environment.
 pub fn aerodynamics_outputs(model: &FlightModel, x: &State, u: &Controls, environment: &EnvironmentOut) -> AeroOut {
-    let prepared = model.prepare(u);
-    let (outputs, alpha_dot_radps) = model.aerodynamics_block(x, &prepared, &flight_environment(environment), &FlightPathTrig::new(x));
+    let (outputs, alpha_dot_radps) = aerodynamics_at(model, x, u, &flight_environment(environment));
     aero_out(&outputs, alpha_dot_radps)
+}
+
+/// The aerodynamics block and α̇ at x, u in an environment, for one aircraft or a batch.
+#[inline(always)]
+fn aerodynamics_at<R: Real>(model: &FlightModel<R>, x: &State<R>, u: &Controls<R>, environment: &FlightEnvironment<R>) -> (AeroOutputs<R>, R) {
+    model.aerodynamics_block(x, &model.prepare(u), environment, &FlightPathTrig::new(x))
 }
 
 /// The component of the block's outputs and α̇.
@@ -170,9 +184,8 @@ impl RowKernel for EnvironmentRows<'_> {
     #[inline(always)]
     fn batch(&self, model: &FlightModel<F64s>, first_row: usize) -> [EnvironmentOut; LANES] {
         let x = self.rows.states(first_row);
-        let block = model.environment_block(&x);
-        let speeds = airspeed::airspeeds(x.airspeed_mps, &block.outputs.atmosphere);
-        std::array::from_fn(|lane| EnvironmentOut::new(&block.outputs.lane(lane), &speeds.lane(lane)))
+        let (outputs, speeds) = environment_and_airspeeds(model, &x);
+        std::array::from_fn(|lane| EnvironmentOut::new(&outputs.lane(lane), &speeds.lane(lane)))
     }
 }
 
@@ -196,7 +209,7 @@ impl RowKernel for AeroRows<'_> {
         let x = self.rows.states(first_row);
         let u = Controls::gather(std::array::from_fn(|lane| &self.controls[first_row + lane].0));
         let environment = flight_environments(self.environment, first_row);
-        let (outputs, alpha_dot_radps) = model.aerodynamics_block(&x, &model.prepare(&u), &environment, &FlightPathTrig::new(&x));
+        let (outputs, alpha_dot_radps) = aerodynamics_at(model, &x, &u, &environment);
         std::array::from_fn(|lane| aero_out(&outputs.lane(lane), alpha_dot_radps.lane(lane)))
     }
 }
