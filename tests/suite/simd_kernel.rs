@@ -156,6 +156,17 @@ fn environment_variable_choice_never_exceeds_the_cpu() {
     assert_eq!(InstructionSet::chosen(Some("baseline")), InstructionSet::Baseline);
 }
 
+/// With no request, the kernel runs on the widest set the CPU has: with the whole derivative
+/// in lanes, AVX-512 (one register per batch of 8) measured faster than AVX2 (README,
+/// "Throughput"), so nothing the CPU offers is left unused by default.
+#[test]
+fn the_default_is_the_widest_set_the_cpu_has() {
+    let widest = InstructionSet::ALL.into_iter().rev().find(|set| set.is_available()).unwrap();
+    assert_eq!(InstructionSet::chosen(None), widest);
+    assert_eq!(InstructionSet::chosen(Some("nonsense")), widest);
+    assert!(InstructionSet::chosen(Some("avx2")) <= InstructionSet::Avx2);
+}
+
 /// [`true_airspeeds_of`] as a kernel compiled per instruction set (as the step runs it).
 struct Conversions<'a> {
     targets: &'a [Option<skyfleet::model::airspeed::SpeedTarget>; skyfleet::maths::lanes::LANES],

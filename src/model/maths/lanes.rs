@@ -93,11 +93,13 @@ pub enum InstructionSet {
 }
 
 impl InstructionSet {
-    /// The instruction set the fleet kernel runs on: AVX2 when the CPU has it, else the
-    /// baseline. `SKYFLEET_SIMD=baseline|avx2|avx512` overrides (a set the CPU lacks falls
-    /// back to the best available). AVX-512 is not the default because it measured slower
-    /// than AVX2 on the 2-core Xeon (Sapphire Rapids) this project benchmarks on: 5.6 against
-    /// 6.7 M aircraft-steps/s (100k aircraft, 2 threads), see docs/architecture.md.
+    /// The instruction set the fleet kernel runs on: the widest the CPU has (AVX-512, else
+    /// AVX2, else the baseline). `SKYFLEET_SIMD=baseline|avx2|avx512` caps it (a set the CPU
+    /// lacks falls back to the best available below it). With only the transcendental
+    /// functions in lanes, AVX-512 had measured slower than AVX2 on the 2-core Xeon (Sapphire
+    /// Rapids) this project benchmarks on (5.6 against 6.7 M aircraft-steps/s); with the
+    /// whole derivative in lanes, a batch of 8 fits one register instead of two and it
+    /// measured faster (README, "Throughput"), so it is the default now.
     pub fn detected() -> Self {
         static DETECTED: std::sync::OnceLock<InstructionSet> = std::sync::OnceLock::new();
         *DETECTED.get_or_init(|| Self::chosen(std::env::var("SKYFLEET_SIMD").ok().as_deref()))
@@ -107,8 +109,8 @@ impl InstructionSet {
     pub fn chosen(request: Option<&str>) -> Self {
         let wanted = match request {
             Some("baseline") => InstructionSet::Baseline,
-            Some("avx512") => InstructionSet::Avx512,
-            _ => InstructionSet::Avx2,
+            Some("avx2") => InstructionSet::Avx2,
+            _ => InstructionSet::Avx512,
         };
         Self::ALL.into_iter().rev().find(|set| *set <= wanted && set.is_available()).unwrap_or(InstructionSet::Baseline)
     }
