@@ -161,8 +161,9 @@ impl WorkerPool {
     /// below one batch of the step kernel. Results never depend on it.
     pub fn chunk_for(&self, len: usize) -> usize {
         let workers = self.pool.as_ref().map_or(1, |pool| pool.current_num_threads());
-        let spread = len.div_ceil(4 * workers).next_multiple_of(skyfleet_model::maths::lanes::LANES);
-        self.chunk_size.min(spread).max(1)
+        let batch = skyfleet_model::maths::lanes::LANES;
+        let spread = len.div_ceil(4 * workers).next_multiple_of(batch);
+        self.chunk_size.min(spread).max(batch)
     }
 }
 

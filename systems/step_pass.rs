@@ -151,12 +151,15 @@ impl<'r, F> Rows<'r, F> {
         )
     }
 
-    /// Two halves (the first a whole number of kernel batches) if longer than `chunk`.
+    /// Two halves (the first a whole number of kernel batches) if longer than `chunk` and
+    /// than one batch: a part of one batch or less is never split (its "half" rounded up to
+    /// a whole batch would be the part itself, and the halving would never end).
     fn halve_above(self, chunk: usize) -> (Rows<'r, F>, Option<Rows<'r, F>>) {
-        if self.len() <= chunk {
+        let batch = skyfleet_model::maths::lanes::LANES;
+        if self.len() <= chunk.max(batch) {
             return (self, None);
         }
-        let mid = (self.len() / 2).next_multiple_of(skyfleet_model::maths::lanes::LANES).min(self.len());
+        let mid = (self.len() / 2).next_multiple_of(batch);
         let (head, tail) = self.split_at(mid);
         (head, Some(tail))
     }

@@ -233,6 +233,29 @@ fn determinism_one_and_two_threads_give_bit_identical_states() {
     assert!(one[0] != aircraft[0].0.to_array().map(f64::to_bits), "the fleet moved");
 }
 
+/// A task size below one batch of the kernel (`FleetConfig::chunk_size` is the library
+/// user's to choose) must still split the fleet, not recurse forever: halving a part of
+/// one batch at a whole batch gave the same part back, and the worker's stack overflowed
+/// (the process aborted). Every chunk size gives the one-thread bits, observed or not.
+#[test]
+fn task_sizes_below_one_batch_step_the_fleet_with_one_threads_bits() {
+    let fly = |threads: usize, chunk_size: usize, observe_every: u64| {
+        let (model, aircraft) = dispersed(203);
+        let config = FleetConfig { threads, parallel_threshold: 16, chunk_size, observe_every, ..FleetConfig::default() };
+        let mut fleet = Fleet::new(config).expect("fleet");
+        let model_ref = fleet.add_model(model);
+        fleet.spawn(aircraft.into_iter().map(|(s, c)| (model_ref, s, c)));
+        fleet.run(12);
+        fleet.states().into_iter().map(|(_, s, _)| s.to_array().map(f64::to_bits)).collect::<Vec<_>>()
+    };
+    let reference = fly(1, 512, 0);
+    for chunk_size in [1, 3, 7, 12, 17] {
+        for observe_every in [0, 1] {
+            assert!(fly(2, chunk_size, observe_every) == reference, "chunk size {chunk_size}, observed every {observe_every}");
+        }
+    }
+}
+
 #[test]
 fn ground_contact_and_nan_injection_affect_only_their_aircraft() {
     let (model, mut aircraft) = dispersed(200);
