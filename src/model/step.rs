@@ -1,4 +1,4 @@
-//! One fixed step of an aircraft ([`advance`]) or of a slice of aircraft, eight at a time
+//! One fixed step of an aircraft ([`advance`]) or of a slice of aircraft, [`LANES`] at a time
 //! with the stages' transcendental functions in vector lanes ([`advance_all`]): the pilot
 //! (if the aircraft has one) sets u_k from x_k, then integrate, then check the model's
 //! validity and the ground. Both give the same bits.

@@ -174,7 +174,7 @@ fn every_instruction_set_flies_the_scalar_pilot_bits() {
 
 /// The test fleet in the ECS engine; its rows after the run.
 fn fly_fleet(threads: usize, observe_every: u64, start: &[Row], models: &[FlightModel; 2], plans: &[PlanEntry]) -> Vec<Row> {
-    let config = FleetConfig { threads, observe_every, parallel_threshold: 16, chunk_size: 12, dt_s: DT_S, ..FleetConfig::default() };
+    let config = FleetConfig { threads, observe_every, parallel_threshold: 16, chunk_size: 20, dt_s: DT_S, ..FleetConfig::default() };
     let mut fleet = Fleet::new(config).expect("fleet builds");
     let model_refs = models.map(|model| fleet.add_model(model));
     let plan_ids: Vec<u32> = plans.iter().map(|plan| fleet.add_plan(plan.clone())).collect();

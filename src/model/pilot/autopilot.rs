@@ -172,7 +172,7 @@ impl Autopilot {
     }
 
     /// [`Self::command`] for the targets in force, with the airspeed target already
-    /// converted to true airspeed (the fleet converts eight aircraft's at once:
+    /// converted to true airspeed (the fleet converts [`LANES`] aircraft's at once:
     /// [`true_airspeeds_of`]).
     #[allow(clippy::too_many_arguments)]
     pub fn command_for(
