@@ -156,9 +156,9 @@ fn environment_variable_choice_never_exceeds_the_cpu() {
     assert_eq!(InstructionSet::chosen(Some("baseline")), InstructionSet::Baseline);
 }
 
-/// With no request, the kernel runs on the widest set the CPU has: with the whole derivative
-/// in lanes, AVX-512 (one register per batch of 8) measured faster than AVX2 (README,
-/// "Throughput"), so nothing the CPU offers is left unused by default.
+/// With no request (or an unknown one), the kernel runs on the widest set the CPU has: with
+/// the whole derivative in lanes, AVX-512 (half the registers per batch) measured faster
+/// than AVX2 (README, "Throughput"), so nothing the CPU offers is left unused by default.
 #[test]
 fn the_default_is_the_widest_set_the_cpu_has() {
     let widest = InstructionSet::ALL.into_iter().rev().find(|set| set.is_available()).unwrap();

@@ -14,10 +14,11 @@ use super::trig::{sin_cos_outside_range, sin_cos_reduced, REDUCTION_LIMIT};
 /// Arguments per batch: two AVX-512 registers of f64 (four AVX2, eight SSE2 registers).
 ///
 /// Chosen by measurement (README, "Throughput"), interleaved runs of `skyfleet bench`:
-/// against 8 lanes, 16 gave 1.15x on one thread and 1.07x on two with AVX-512 (two
-/// independent operations per value hide the latency of the divisions and roots), the
-/// same with AVX2, 0.86x on the SSE2 baseline (too few registers), 1.10x on the piloted
-/// climb fleet. Results never depend on it: every lane has the scalar path's bits.
+/// against 8 lanes, 16 gave 1.15x on one thread and 1.07x on two with AVX-512 (probably
+/// because two independent operations per value hide the latency of the divisions and
+/// roots), the same with AVX2, 0.86x on the SSE2 baseline (too few registers), 1.10x on
+/// the piloted climb fleet. Results never depend on it: every lane has the scalar path's
+/// bits.
 pub const LANES: usize = 16;
 
 /// (sin x, cos x) of every lane; identical to [`super::sin_cos`] lane by lane (with the
@@ -104,7 +105,7 @@ impl InstructionSet {
     /// lacks falls back to the best available below it). With only the transcendental
     /// functions in lanes, AVX-512 had measured slower than AVX2 on the 2-core Xeon (Sapphire
     /// Rapids) this project benchmarks on (5.6 against 6.7 M aircraft-steps/s); with the
-    /// whole derivative in lanes, a batch fits half as many registers and it measured
+    /// whole derivative in lanes, a batch takes half as many registers and it measured
     /// faster (README, "Throughput"), so it is the default now.
     pub fn detected() -> Self {
         static DETECTED: std::sync::OnceLock<InstructionSet> = std::sync::OnceLock::new();
