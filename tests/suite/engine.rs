@@ -212,8 +212,12 @@ fn dispersed(count: usize) -> (FlightModel, Vec<(State, Controls)>) {
 }
 
 fn fly_dispersed(threads: usize, count: usize, steps: u64) -> Vec<[u64; 11]> {
+    fly_dispersed_with(FleetConfig { threads, parallel_threshold: 64, chunk_size: 37, ..FleetConfig::default() }, count, steps)
+}
+
+/// The dispersed fleet of `count` flown `steps` steps by a fleet of `config`; its states' bits.
+fn fly_dispersed_with(config: FleetConfig, count: usize, steps: u64) -> Vec<[u64; 11]> {
     let (model, aircraft) = dispersed(count);
-    let config = FleetConfig { threads, parallel_threshold: 64, chunk_size: 37, ..FleetConfig::default() };
     let mut fleet = Fleet::new(config).expect("fleet");
     let model_ref = fleet.add_model(model);
     fleet.spawn(aircraft.into_iter().map(|(s, c)| (model_ref, s, c)));
@@ -240,13 +244,8 @@ fn determinism_one_and_two_threads_give_bit_identical_states() {
 #[test]
 fn task_sizes_below_one_batch_step_the_fleet_with_one_threads_bits() {
     let fly = |threads: usize, chunk_size: usize, observe_every: u64| {
-        let (model, aircraft) = dispersed(203);
         let config = FleetConfig { threads, parallel_threshold: 16, chunk_size, observe_every, ..FleetConfig::default() };
-        let mut fleet = Fleet::new(config).expect("fleet");
-        let model_ref = fleet.add_model(model);
-        fleet.spawn(aircraft.into_iter().map(|(s, c)| (model_ref, s, c)));
-        fleet.run(12);
-        fleet.states().into_iter().map(|(_, s, _)| s.to_array().map(f64::to_bits)).collect::<Vec<_>>()
+        fly_dispersed_with(config, 203, 12)
     };
     let reference = fly(1, 512, 0);
     for chunk_size in [1, 3, 7, 12, 17] {
