@@ -87,6 +87,5 @@ pub fn step_generic<R: Real>(method: Integrator, x: &State<R>, dt: f64, rate: &m
 /// x + dt/6 (k1 + 2 (k2 + k3) + k4).
 #[inline(always)]
 fn rk4_combination<R: Real>(x: &State<R>, k1: &State<R>, k2: &State<R>, k3: &State<R>, k4: &State<R>, dt: f64) -> State<R> {
-    let (x0, a, b, c, d) = (x.to_array(), k1.to_array(), k2.to_array(), k3.to_array(), k4.to_array());
-    State::from_array(std::array::from_fn(|i| x0[i] + (a[i] + (b[i] + c[i]) * 2.0 + d[i]) * (dt / 6.0)))
+    x.zip5_with([k1, k2, k3, k4], |x, a, b, c, d| x + (a + (b + c) * 2.0 + d) * (dt / 6.0))
 }

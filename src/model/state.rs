@@ -44,74 +44,93 @@ pub struct State<R = f64> {
 }
 
 impl<R: Real> State<R> {
-    /// x as an array in the chapter's order.
-    #[inline(always)]
-    pub fn to_array(&self) -> [R; STATE_COUNT] {
-        [
-            self.airspeed_mps,
-            self.bank_rad,
-            self.flight_path_rad,
-            self.heading_rad,
-            self.roll_rate_radps,
-            self.pitch_rate_radps,
-            self.alpha_rad,
-            self.east_m,
-            self.north_m,
-            self.altitude_m,
-            self.engine_speed,
-        ]
-    }
-
-    /// x from an array in the chapter's order.
-    #[inline(always)]
-    pub fn from_array(x: [R; STATE_COUNT]) -> Self {
-        let [airspeed_mps, bank_rad, flight_path_rad, heading_rad, roll_rate_radps, pitch_rate_radps, alpha_rad, east_m, north_m, altitude_m, engine_speed] = x;
-        Self {
-            airspeed_mps,
-            bank_rad,
-            flight_path_rad,
-            heading_rad,
-            roll_rate_radps,
-            pitch_rate_radps,
-            alpha_rad,
-            east_m,
-            north_m,
-            altitude_m,
-            engine_speed,
-        }
-    }
-
     /// Set where every component is finite in every type it is recorded as (the fleet
     /// snapshot's float32 columns among them): within ±3.4·10³⁸, and so not NaN or infinite.
     #[inline(always)]
     pub fn recordable(&self) -> R::Mask {
         let float32_max = R::splat(f64::from(f32::MAX));
-        let [first, rest @ ..] = self.to_array().map(|value| value.abs().le(float32_max));
-        rest.into_iter().fold(first, |all, recordable| all & recordable)
+        let all = self.airspeed_mps.abs().le(float32_max);
+        self.fold_components(all, |all, value| all & value.abs().le(float32_max))
     }
 
     /// self + scale · rate, componentwise (one integrator stage).
     #[inline(always)]
     pub fn add_scaled(&self, rate: &Self, scale: f64) -> Self {
-        let (x, r) = (self.to_array(), rate.to_array());
-        State::from_array(std::array::from_fn(|i| x[i] + r[i] * scale))
+        self.zip_with(rate, |value, rate| value + rate * scale)
     }
 }
 
-impl State<F64s> {
-    /// The states of a batch, one per lane.
-    #[inline(always)]
-    pub fn gather(states: [&State; LANES]) -> Self {
-        let arrays = states.map(State::to_array);
-        State::from_array(std::array::from_fn(|i| F64s::from_fn(|lane| arrays[lane][i])))
-    }
+/// The componentwise operations, written out field by field from the one list of the
+/// fields in the chapter's order. Over arrays of components
+/// (`to_array`, `array::from_fn`, or a loop over the components) the batch kernel ran them
+/// out of line outside its instruction set, or LLVM vectorised across the components with
+/// gathers instead of across the lanes: both several times slower.
+macro_rules! componentwise {
+    ($($field:ident),* $(,)?) => {
+        impl<R: Copy> State<R> {
+            /// x as an array in the chapter's order.
+            #[inline(always)]
+            pub fn to_array(&self) -> [R; STATE_COUNT] {
+                [$(self.$field),*]
+            }
 
-    /// The state of lane `lane`.
-    #[inline(always)]
-    pub fn lane(&self, lane: usize) -> State {
-        State::from_array(self.to_array().map(|value| value.lane(lane)))
-    }
+            /// x from an array in the chapter's order.
+            #[inline(always)]
+            pub fn from_array(x: [R; STATE_COUNT]) -> Self {
+                let [$($field),*] = x;
+                State { $($field),* }
+            }
+
+            /// `f` of each component of `self` and `other`.
+            #[inline(always)]
+            pub fn zip_with(&self, other: &Self, f: impl Fn(R, R) -> R) -> Self {
+                State { $($field: f(self.$field, other.$field)),* }
+            }
+
+            /// `f` of each component of `self` and four more states (the RK4 combination).
+            #[inline(always)]
+            pub fn zip5_with(&self, [a, b, c, d]: [&Self; 4], f: impl Fn(R, R, R, R, R) -> R) -> Self {
+                State { $($field: f(self.$field, a.$field, b.$field, c.$field, d.$field)),* }
+            }
+
+            /// `f` folded over the components in the chapter's order, starting from `init`.
+            #[inline(always)]
+            pub fn fold_components<T>(&self, init: T, f: impl Fn(T, R) -> T) -> T {
+                let folded = init;
+                $(let folded = f(folded, self.$field);)*
+                folded
+            }
+        }
+
+        impl State<F64s> {
+            /// The states of a batch, one per lane.
+            #[inline(always)]
+            pub fn gather(states: [&State; LANES]) -> Self {
+                State { $($field: F64s::from_fn(|lane| states[lane].$field)),* }
+            }
+
+            /// The state of lane `lane`.
+            #[inline(always)]
+            pub fn lane(&self, lane: usize) -> State {
+                State { $($field: self.$field.0[lane]),* }
+            }
+        }
+    };
 }
+
+componentwise!(
+    airspeed_mps,
+    bank_rad,
+    flight_path_rad,
+    heading_rad,
+    roll_rate_radps,
+    pitch_rate_radps,
+    alpha_rad,
+    east_m,
+    north_m,
+    altitude_m,
+    engine_speed,
+);
 
 impl State {
 

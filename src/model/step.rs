@@ -149,6 +149,14 @@ pub fn advance_all<'a>(integrator: Integrator, dt_s: f64, time_s: f64, lanes: im
 
 /// [`advance_all`] on a given instruction set (one the CPU has: see
 /// [`InstructionSet::is_available`]; any other runs the baseline kernel).
+///
+/// Windows of the flying lanes are collected into one buffer, then taken LANES at a time by
+/// reference: filling a batch array from the iterator and unwrapping it ran out of line and
+/// moved every lane twice (about a sixth of the kernel's time in a profile). The buffer
+/// stays small whatever the fleet. Each batch goes through [`advance_batch_on`], which is
+/// not generic over the iterator: the kernel is compiled once per instruction set in this
+/// crate, not again for every caller's iterator type (that had made the engine's crate
+/// take several times longer to build).
 pub fn advance_all_on<'a>(
     instruction_set: InstructionSet,
     integrator: Integrator,
@@ -156,46 +164,56 @@ pub fn advance_all_on<'a>(
     time_s: f64,
     lanes: impl IntoIterator<Item = Lane<'a>>,
 ) -> usize {
-    run_on(instruction_set, AllBatches { integrator, dt_s, time_s, lanes: lanes.into_iter() })
+    let mut flying = lanes.into_iter().filter(|lane| lane.health.status == FlightStatus::Flying);
+    let mut window: Vec<Lane<'a>> = Vec::with_capacity(WINDOW_LANES);
+    let mut models = BatchModels::default();
+    let mut changed = 0;
+    loop {
+        window.clear();
+        window.extend(flying.by_ref().take(WINDOW_LANES));
+        let mut batches = window.chunks_exact_mut(LANES);
+        for batch in batches.by_ref() {
+            let batch: &mut [Lane<'a>; LANES] = batch.try_into().expect("chunks_exact_mut gives whole batches");
+            changed += match models.of(std::array::from_fn(|lane| batch[lane].model)) {
+                Some(model) => advance_batch_on(instruction_set, model, integrator, dt_s, time_s, batch),
+                None => one_by_one(integrator, dt_s, time_s, batch),
+            };
+        }
+        changed += one_by_one(integrator, dt_s, time_s, batches.into_remainder());
+        if window.len() < WINDOW_LANES {
+            return changed;
+        }
+    }
 }
 
-/// Every batch of a run of aircraft, as one kernel compiled per instruction set.
-struct AllBatches<I> {
+/// [`advance_batch`] compiled for `instruction_set`: one kernel per set, whatever the caller.
+#[inline(never)]
+fn advance_batch_on(
+    instruction_set: InstructionSet,
+    model: &FlightModel<F64s>,
     integrator: Integrator,
     dt_s: f64,
     time_s: f64,
-    lanes: I,
+    batch: &mut [Lane<'_>; LANES],
+) -> usize {
+    run_on(instruction_set, BatchStep { model, integrator, dt_s, time_s, batch })
 }
 
-impl<'a, I: Iterator<Item = Lane<'a>>> LaneKernel for AllBatches<I> {
+/// One batch's step as a kernel for [`run_on`].
+struct BatchStep<'m, 'b, 'l> {
+    model: &'m FlightModel<F64s>,
+    integrator: Integrator,
+    dt_s: f64,
+    time_s: f64,
+    batch: &'b mut [Lane<'l>; LANES],
+}
+
+impl LaneKernel for BatchStep<'_, '_, '_> {
     type Output = usize;
     #[inline(always)]
     fn run(self) -> usize {
-        let AllBatches { integrator, dt_s, time_s, lanes } = self;
-        // Windows of the flying lanes are collected into one buffer, then taken LANES at a
-        // time by reference: filling a batch array from the iterator and unwrapping it ran
-        // out of line and moved every lane twice (about a sixth of the kernel's time in a
-        // profile). The buffer stays small whatever the fleet.
-        let mut flying = lanes.filter(|lane| lane.health.status == FlightStatus::Flying);
-        let mut window: Vec<Lane<'a>> = Vec::with_capacity(WINDOW_LANES);
-        let mut models = BatchModels::default();
-        let mut changed = 0;
-        loop {
-            window.clear();
-            window.extend(flying.by_ref().take(WINDOW_LANES));
-            let mut batches = window.chunks_exact_mut(LANES);
-            for batch in batches.by_ref() {
-                let batch: &mut [Lane<'a>; LANES] = batch.try_into().expect("chunks_exact_mut gives whole batches");
-                changed += match models.of(std::array::from_fn(|lane| batch[lane].model)) {
-                    Some(model) => advance_batch(model, integrator, dt_s, time_s, batch),
-                    None => one_by_one(integrator, dt_s, time_s, batch),
-                };
-            }
-            changed += one_by_one(integrator, dt_s, time_s, batches.into_remainder());
-            if window.len() < WINDOW_LANES {
-                return changed;
-            }
-        }
+        let BatchStep { model, integrator, dt_s, time_s, batch } = self;
+        advance_batch(model, integrator, dt_s, time_s, batch)
     }
 }
 

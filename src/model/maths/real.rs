@@ -143,7 +143,11 @@ impl std::ops::BitAnd for Flags {
     type Output = Flags;
     #[inline(always)]
     fn bitand(self, other: Flags) -> Flags {
-        Flags(std::array::from_fn(|lane| self.0[lane] & other.0[lane]))
+        let mut both = self;
+        for (flag, other) in both.0.iter_mut().zip(other.0) {
+            *flag &= other;
+        }
+        both
     }
 }
 
@@ -163,23 +167,43 @@ impl F64s {
 
     /// `value(lane)` in each lane.
     #[inline(always)]
-    pub fn from_fn(value: impl FnMut(usize) -> f64) -> Self {
-        F64s(std::array::from_fn(value))
+    pub fn from_fn(mut value: impl FnMut(usize) -> f64) -> Self {
+        let mut lanes = [0.0; LANES];
+        for (lane, slot) in lanes.iter_mut().enumerate() {
+            *slot = value(lane);
+        }
+        F64s(lanes)
     }
+
+    // The lane loops below are plain `for` loops over arrays, not `array::map` or
+    // `array::from_fn`: those ran out of line in the kernel, compiled for the baseline
+    // instead of the kernel's instruction set, with every value copied through memory.
 
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        F64s(self.0.map(f))
+        let mut out = self;
+        for value in &mut out.0 {
+            *value = f(*value);
+        }
+        out
     }
 
     #[inline(always)]
     fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        F64s(std::array::from_fn(|lane| f(self.0[lane], other.0[lane])))
+        let mut out = self;
+        for (value, other) in out.0.iter_mut().zip(other.0) {
+            *value = f(*value, other);
+        }
+        out
     }
 
     #[inline(always)]
     fn compare(self, other: Self, f: impl Fn(f64, f64) -> bool) -> Flags {
-        Flags(std::array::from_fn(|lane| f(self.0[lane], other.0[lane])))
+        let mut flags = Flags::default();
+        for lane in 0..LANES {
+            flags.0[lane] = f(self.0[lane], other.0[lane]);
+        }
+        flags
     }
 }
 
@@ -265,7 +289,13 @@ impl Real for F64s {
     }
     #[inline(always)]
     fn select(mask: Flags, when_true: Self, when_false: Self) -> Self {
-        F64s(std::array::from_fn(|lane| if mask.0[lane] { when_true.0[lane] } else { when_false.0[lane] }))
+        let mut out = when_false;
+        for lane in 0..LANES {
+            if mask.0[lane] {
+                out.0[lane] = when_true.0[lane];
+            }
+        }
+        out
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
