@@ -148,7 +148,8 @@ impl SimClock {
 /// The worker threads of the fleet. `None` runs every system on the calling thread.
 #[derive(Resource)]
 pub struct WorkerPool {
-    pub pool: Option<rayon::ThreadPool>,
+    /// Shared with the `Fleet`, which runs its ticks on it.
+    pub pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     /// Below this many aircraft, stepping stays serial (threading does not pay).
     pub parallel_threshold: usize,
     /// Aircraft per parallel task (at most: see [`WorkerPool::chunk_for`]).

@@ -1,6 +1,8 @@
 //! `Fleet`: a `World` of aircraft entities with the fleet schedule, the engine's public face,
 //! and [`FleetPlugin`], how recording and Monte Carlo extend it.
 
+use std::sync::Arc;
+
 use bevy_ecs::prelude::*;
 
 use crate::components::*;
@@ -72,6 +74,8 @@ pub trait FleetPlugin {
 pub struct Fleet {
     world: World,
     schedule: Schedule,
+    /// The workers of the fleet's `WorkerPool` resource (the same pool), which the ticks run on.
+    pool: Option<Arc<rayon::ThreadPool>>,
     next_id: u32,
 }
 
@@ -109,14 +113,16 @@ impl Fleet {
             integrator: config.integrator,
             observe_every: config.observe_every,
         });
-        world.insert_resource(worker_pool(&config)?);
+        let workers = worker_pool(&config)?;
+        let pool = workers.pool.clone();
+        world.insert_resource(workers);
         world.init_resource::<ModelTable>();
         world.init_resource::<ControlPlans>();
         world.init_resource::<EventLog>();
         world.init_resource::<PendingChanges>();
         let mut schedule = build_schedule::<F>();
         schedule.initialize(&mut world).map_err(|error| FleetError::Schedule(error.to_string(schedule.graph(), &world)))?;
-        Ok(Fleet { world, schedule, next_id: 0 })
+        Ok(Fleet { world, schedule, pool, next_id: 0 })
     }
 
     /// Adds an aircraft model; returns the reference aircraft spawn with.
@@ -167,13 +173,32 @@ impl Fleet {
 
     /// Runs one tick of the schedule (t_k → t_k + dt).
     pub fn step(&mut self) {
-        self.schedule.run(&mut self.world);
+        self.run(1);
     }
 
-    /// Runs `steps` ticks.
+    /// Runs `steps` ticks. With a pool, on one of its workers (the calling thread waits):
+    /// the systems' parallel parts then fork inside the pool, instead of each waking the
+    /// pool from outside and sleeping until it is done (a futex round trip per parallel
+    /// system per tick, which a profile put at a tenth of a 1000-aircraft run's samples).
     pub fn run(&mut self, steps: u64) {
-        for _ in 0..steps {
-            self.step();
+        self.run_while(steps, |_| true);
+    }
+
+    /// Runs up to `steps` ticks as [`Self::run`] does, asking `keep_going(ticks done)` before
+    /// each (on the worker that runs the ticks); returns the ticks run.
+    pub fn run_while(&mut self, steps: u64, mut keep_going: impl FnMut(u64) -> bool + Send) -> u64 {
+        let Fleet { world, schedule, pool, .. } = self;
+        let mut ticks = || {
+            let mut done = 0;
+            while done < steps && keep_going(done) {
+                schedule.run(world);
+                done += 1;
+            }
+            done
+        };
+        match pool {
+            Some(pool) => pool.install(ticks),
+            None => ticks(),
         }
     }
 
@@ -265,7 +290,7 @@ fn worker_pool(config: &FleetConfig) -> Result<WorkerPool, FleetError> {
             .thread_name(|index| format!("skyfleet-worker-{index}"))
             .build()
             .map_err(|error| FleetError::Pool { threads: config.threads, reason: error.to_string() })?;
-        Some(pool)
+        Some(Arc::new(pool))
     } else {
         None
     };

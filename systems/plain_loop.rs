@@ -93,6 +93,22 @@ impl PlainFleet {
 
     /// One step of every aircraft.
     pub fn step(&mut self) {
+        self.run(1);
+    }
+
+    /// `steps` steps of every aircraft, with a pool all on its workers (as the engine's
+    /// [`crate::Fleet::run`]: the pool is woken once, not at every step).
+    pub fn run(&mut self, steps: u64) {
+        let pool = self.pool.take();
+        match &pool {
+            Some(pool) => pool.install(|| (0..steps).for_each(|_| self.tick(true))),
+            None => (0..steps).for_each(|_| self.tick(false)),
+        }
+        self.pool = pool;
+    }
+
+    /// One step of every aircraft, in parallel chunks on the current pool or on this thread.
+    fn tick(&mut self, parallel: bool) {
         let (models, plans, method, dt) = (&self.models, &self.plans, self.integrator, self.dt_s);
         let time_s = self.step_index as f64 * dt;
         let run = |(states, controls, model_refs, pilots, health): Rows<'_>| {
@@ -113,8 +129,8 @@ impl PlainFleet {
         };
         let chunk = self.chunk_size;
         let held = self.pilots.is_empty();
-        match &self.pool {
-            Some(pool) => pool.install(|| {
+        match parallel {
+            true => {
                 let rows = (
                     self.states.par_chunks_mut(chunk),
                     self.controls.par_chunks_mut(chunk),
@@ -127,8 +143,8 @@ impl PlainFleet {
                         .into_par_iter()
                         .for_each(|((s, c, m, h), p)| run((s, c, m, Some(p), h))),
                 }
-            }),
-            None => {
+            }
+            false => {
                 let pilots = (!held).then_some(&mut self.pilots[..]);
                 run((&mut self.states, &mut self.controls, &self.model_refs, pilots, &mut self.health))
             }

@@ -17,10 +17,12 @@
 //! [`ObserveSet`]s compute the same blocks' visible outputs once at t_k, on observation
 //! ticks only, for reports and recorders (`observe.rs`); they never feed the step.
 //!
-//! **Where work runs.** The systems run one after the other on the calling thread, in this
-//! order; the Pilots, Observe and Step systems are data-parallel over the fleet on the
-//! fleet's `WorkerPool` (rayon) inside (Observe and Step in batches of vector lanes); Events
-//! and Output run on the calling thread.
+//! **Where work runs.** The systems run one after the other on one thread, in this order:
+//! with a pool, on one of its workers (`Fleet::run` hands the pool all its ticks at once,
+//! `Fleet::step` one tick); without, on the calling thread. The Pilots, Observe and Step
+//! systems are data-parallel over the fleet on the fleet's `WorkerPool` (rayon), forking
+//! from that worker (Observe and Step in batches of vector lanes); Events and Output run on
+//! it alone.
 //! Plugins (recording, Monte Carlo) add their systems to these sets (`Fleet::add_plugin`).
 
 use bevy_ecs::prelude::*;

@@ -90,7 +90,7 @@ fn time_ecs(args: &BenchArgs, model: FlightModel, fleet: &[(State, Controls)]) -
     let mut engine = Fleet::new(config).map_err(|e| CliError::input(e.to_string()))?;
     let model_ref = engine.add_model(model);
     engine.spawn(fleet.iter().map(|(state, controls)| (model_ref, *state, *controls)));
-    Ok(time_steps(&args.timing(), fleet.len(), before, || engine.step()))
+    Ok(time_steps(&args.timing(), fleet.len(), before, |steps| engine.run(steps)))
 }
 
 fn time_plain(args: &BenchArgs, model: FlightModel, fleet: &[(State, Controls)]) -> Timing {
@@ -99,5 +99,5 @@ fn time_plain(args: &BenchArgs, model: FlightModel, fleet: &[(State, Controls)])
     for (state, controls) in fleet {
         plain.push(*state, *controls);
     }
-    time_steps(&args.timing(), fleet.len(), before, || plain.step())
+    time_steps(&args.timing(), fleet.len(), before, |steps| plain.run(steps))
 }

@@ -24,12 +24,12 @@ pub fn run(args: &TimingOptions, path: &Path) -> Result<(), CliError> {
     let engine = {
         let before = resident_bytes();
         let mut fleet = spawn::scene_fleet(&scene, &groups, 0).map_err(|e| input(&e))?;
-        time_steps(args, aircraft, before, || fleet.step())
+        time_steps(args, aircraft, before, |steps| fleet.run(steps))
     };
     let plain = (!args.no_baseline).then(|| {
         let before = resident_bytes();
         let mut fleet = spawn::scene_plain_fleet(&scene, &groups);
-        time_steps(args, aircraft, before, || fleet.step())
+        time_steps(args, aircraft, before, |steps| fleet.run(steps))
     });
     let simulation = &scene.file.simulation;
     let flown = Flown { scene: Some(path), aircraft, integrator: simulation.integrator, dt_s: simulation.dt_s };

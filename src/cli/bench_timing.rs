@@ -25,12 +25,13 @@ pub struct Timing {
     pub bytes_per_aircraft: f64,
 }
 
-/// Runs a warm-up, then times `args.steps` calls of `step` over `aircraft` aircraft; bytes
-/// per aircraft are the resident-set growth since `before` (read before the fleet was built).
-pub fn time_steps(args: &TimingOptions, aircraft: usize, before: usize, mut step: impl FnMut()) -> Timing {
-    (0..warmup_steps(args)).for_each(|_| step());
+/// Runs a warm-up, then times `run(args.steps)` over `aircraft` aircraft (`run(n)` flies n
+/// steps: the engine's and the plain loop's `run`, each waking its pool once); bytes per
+/// aircraft are the resident-set growth since `before` (read before the fleet was built).
+pub fn time_steps(args: &TimingOptions, aircraft: usize, before: usize, mut run: impl FnMut(u64)) -> Timing {
+    run(warmup_steps(args));
     let start = Instant::now();
-    (0..args.steps).for_each(|_| step());
+    run(args.steps);
     let seconds = start.elapsed().as_secs_f64();
     let bytes = resident_bytes().saturating_sub(before) as f64;
     Timing { aircraft_steps_per_s: (aircraft as f64 * args.steps as f64) / seconds, bytes_per_aircraft: bytes / aircraft.max(1) as f64 }

@@ -240,7 +240,7 @@ impl Study {
     }
 
     /// Flies the shard's samples; `progress(done_steps, total_steps)` is called every step.
-    pub fn run(&self, options: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<StudyResults, MonteCarloError> {
+    pub fn run(&self, options: &RunOptions, progress: &mut (dyn FnMut(u64, u64) + Send)) -> Result<StudyResults, MonteCarloError> {
         let started = Instant::now();
         let range = options.shard.range(self.section.samples);
         let nominal = self.scene.models().map_err(MonteCarloError::Scene)?[&self.aircraft_name];
@@ -262,12 +262,13 @@ impl Study {
         let steps = self.scene.steps();
         let flying = Instant::now();
         let interrupted = || options.interrupt.as_ref().is_some_and(InterruptFlag::is_set);
-        let mut flown_steps = 0;
-        while flown_steps < steps && !interrupted() {
-            fleet.step();
-            flown_steps += 1;
-            progress(flown_steps, steps);
-        }
+        // All the ticks on the fleet's pool: a study of 200 samples steps in microseconds,
+        // where waking the pool from outside at every tick would cost as much as the step.
+        let flown_steps = fleet.run_while(steps, |done| {
+            progress(done, steps);
+            !interrupted()
+        });
+        progress(flown_steps, steps);
         let fly_s = flying.elapsed().as_secs_f64();
         let recording = recorder.map(|r| r.finish()).transpose().map_err(|e| MonteCarloError::Record(e.to_string()))?;
         if flown_steps < steps {

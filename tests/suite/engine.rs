@@ -217,11 +217,16 @@ fn fly_dispersed(threads: usize, count: usize, steps: u64) -> Vec<[u64; 11]> {
 
 /// The dispersed fleet of `count` flown `steps` steps by a fleet of `config`; its states' bits.
 fn fly_dispersed_with(config: FleetConfig, count: usize, steps: u64) -> Vec<[u64; 11]> {
+    fly_dispersed_by(config, count, |fleet| fleet.run(steps))
+}
+
+/// The dispersed fleet of `count` flown by `fly` in a fleet of `config`; its states' bits.
+fn fly_dispersed_by(config: FleetConfig, count: usize, fly: impl FnOnce(&mut Fleet)) -> Vec<[u64; 11]> {
     let (model, aircraft) = dispersed(count);
     let mut fleet = Fleet::new(config).expect("fleet");
     let model_ref = fleet.add_model(model);
     fleet.spawn(aircraft.into_iter().map(|(s, c)| (model_ref, s, c)));
-    fleet.run(steps);
+    fly(&mut fleet);
     fleet.states().into_iter().map(|(_, s, _)| s.to_array().map(f64::to_bits)).collect()
 }
 
@@ -233,6 +238,17 @@ fn determinism_one_and_two_threads_give_bit_identical_states() {
     assert_eq!(one.len(), 1500);
     assert!(one == two, "1 vs 2 threads differ");
     assert!(two == again, "two runs with 2 threads differ");
+    // `run` flies all its ticks on the pool; `step` hands the pool one tick at a time;
+    // `run_while` stops where it is told to and resumes with the same bits.
+    let config = FleetConfig { threads: 2, parallel_threshold: 64, chunk_size: 37, ..FleetConfig::default() };
+    let stepwise = fly_dispersed_by(config, 1500, |fleet| (0..150).for_each(|_| fleet.step()));
+    assert!(stepwise == two, "one tick at a time differs from run");
+    let resumed = fly_dispersed_by(config, 1500, |fleet| {
+        assert_eq!(fleet.run_while(150, |done| done < 40), 40);
+        assert_eq!(fleet.time_s(), 40.0 * 0.01);
+        assert_eq!(fleet.run_while(110, |_| true), 110);
+    });
+    assert!(resumed == two, "stopping at 40 ticks and resuming differs");
     let (_, aircraft) = dispersed(1500);
     assert!(one[0] != aircraft[0].0.to_array().map(f64::to_bits), "the fleet moved");
 }
