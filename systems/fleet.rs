@@ -120,6 +120,7 @@ impl Fleet {
         world.init_resource::<ControlPlans>();
         world.init_resource::<EventLog>();
         world.init_resource::<PendingChanges>();
+        world.init_resource::<crate::step_pass::KeptLanes>();
         let mut schedule = build_schedule::<F>();
         schedule.initialize(&mut world).map_err(|error| FleetError::Schedule(error.to_string(schedule.graph(), &world)))?;
         Ok(Fleet { world, schedule, pool, next_id: 0 })

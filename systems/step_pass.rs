@@ -1,9 +1,9 @@
 //! The Step set: the physics of a fleet step, in one pass over contiguous component slices.
 //! Piloted aircraft take u_k from their plan, then every RK4 stage of every aircraft calls
 //! [`FlightModel::derivative`](skyfleet_model::FlightModel) (the blocks of Figure 1.17 in
-//! the order of SPEC_NOTES §4), eight aircraft at a time so that the stages' transcendental
-//! functions run in vector lanes ([`skyfleet_model::step::advance_all`]); then the validity
-//! and ground checks.
+//! the order of SPEC_NOTES §4), 16 aircraft at a time in vector lanes
+//! ([`skyfleet_model::step::advance_all_kept`], which keeps the constants of batches that
+//! mix models in [`KeptLanes`]); then the validity and ground checks.
 //!
 //! A plugin can follow each run of rows right after its step, while its data is still in
 //! cache, through a [`StepFollower`] component (Monte Carlo's outcome trackers do): the pass
@@ -16,7 +16,8 @@ use bevy_ecs::prelude::*;
 use crate::components::*;
 use crate::pilots::{ControlPlans, EarlyControlReads, Piloting, controls_set_flies};
 use skyfleet_model::pilot::PlanEntry;
-use skyfleet_model::step;
+use skyfleet_model::maths::lanes::{InstructionSet, LANES};
+use skyfleet_model::step::{self, LaneSlot};
 use skyfleet_model::FlightModel;
 
 /// What follows the step of the aircraft it is attached to, inside the pass.
@@ -93,15 +94,21 @@ pub fn integrate_fleet<F: StepFollower>(
     workers: Res<WorkerPool>,
     follower_settings: Option<Res<F::Settings>>,
     mut pending: ResMut<PendingChanges>,
+    mut kept: ResMut<KeptLanes>,
     mut query: Query<StepRow<F>>,
 ) {
+    if models.is_changed() {
+        kept.tables.clear();
+    }
     let settings = follower_settings.map_or_else(F::Settings::default, |settings| settings.clone());
     let plans = (!controls_set_flies(&clock, early_reads.as_deref())).then_some(&plans.0[..]);
     let step = StepContext { clock: *clock, models: &models.0, plans, settings: &settings };
     // All these components use table storage, so the query is always dense.
     let tables = query.contiguous_iter_mut().expect("fleet components use table storage");
-    for (mut states, mut controls, aircraft, mut statuses, pilots, followers) in tables {
+    for (table, (mut states, mut controls, aircraft, mut statuses, pilots, followers)) in tables.enumerate() {
+        let slots = kept.of_table(table, states.len());
         let rows = Rows {
+            slots,
             states: states.bypass_change_detection(),
             controls: controls.bypass_change_detection(),
             aircraft,
@@ -110,6 +117,26 @@ pub fn integrate_fleet<F: StepFollower>(
             followers: followers.map(|followers| bevy_ecs::change_detection::ContiguousMut::bypass_change_detection_split(followers).0),
         };
         pending.0 += step.table(&workers, rows);
+    }
+}
+
+/// The constants of the Step pass's batches that mix models, kept from tick to tick
+/// ([`LaneSlot`]): one slot per batch of each table, cleared whenever the [`ModelTable`]
+/// changes (the slots know their models by address). Only the Step pass uses it.
+#[derive(Resource, Default)]
+pub struct KeptLanes {
+    tables: Vec<Vec<LaneSlot>>,
+}
+
+impl KeptLanes {
+    /// Table `table`'s slots, one per batch of its `rows` rows.
+    fn of_table(&mut self, table: usize, rows: usize) -> &mut [LaneSlot] {
+        if self.tables.len() <= table {
+            self.tables.resize_with(table + 1, Vec::new);
+        }
+        let slots = &mut self.tables[table];
+        slots.resize_with(rows.div_ceil(LANES), LaneSlot::default);
+        slots
     }
 }
 
@@ -124,6 +151,8 @@ struct StepContext<'a, F: StepFollower> {
 
 /// One contiguous run of a table's rows.
 struct Rows<'r, F> {
+    /// The kept constants of its batches (it starts at a whole batch of the table).
+    slots: &'r mut [LaneSlot],
     states: &'r mut [FlightState],
     controls: &'r mut [ControlInputs],
     aircraft: &'r [Aircraft],
@@ -145,9 +174,10 @@ impl<'r, F> Rows<'r, F> {
         let (statuses, statuses_rest) = self.statuses.split_at_mut(mid);
         let (pilots, pilots_rest) = split_optional(self.pilots, mid);
         let (followers, followers_rest) = split_optional(self.followers, mid);
+        let (slots, slots_rest) = self.slots.split_at_mut((mid / LANES).min(self.slots.len()));
         (
-            Rows { states, controls, aircraft, statuses, pilots, followers },
-            Rows { states: states_rest, controls: controls_rest, aircraft: aircraft_rest, statuses: statuses_rest, pilots: pilots_rest, followers: followers_rest },
+            Rows { slots, states, controls, aircraft, statuses, pilots, followers },
+            Rows { slots: slots_rest, states: states_rest, controls: controls_rest, aircraft: aircraft_rest, statuses: statuses_rest, pilots: pilots_rest, followers: followers_rest },
         )
     }
 
@@ -201,7 +231,7 @@ impl<F: StepFollower> StepContext<'_, F> {
     /// Steps one contiguous run of aircraft through the batch kernel, then has its
     /// followers (if any) follow the step.
     fn slice(&self, rows: Rows<'_, F>) -> usize {
-        let Rows { states, controls, aircraft, statuses, pilots, followers } = rows;
+        let Rows { slots, states, controls, aircraft, statuses, pilots, followers } = rows;
         let changed = {
             let mut pilots = pilots.map(|pilots| pilots.iter_mut());
             let lanes = states.iter_mut().zip(controls.iter_mut()).zip(aircraft).zip(statuses.iter_mut()).map(
@@ -216,7 +246,7 @@ impl<F: StepFollower> StepContext<'_, F> {
                     }
                 },
             );
-            step::advance_all(self.clock.integrator, self.clock.dt_s, self.clock.time_s(), lanes)
+            step::advance_all_kept(InstructionSet::detected(), self.clock.integrator, self.clock.dt_s, self.clock.time_s(), lanes, slots)
         };
         if let Some(followers) = followers {
             F::follow(&self.clock, self.settings, &SteppedRows { models: self.models, states, controls, aircraft, statuses }, followers);

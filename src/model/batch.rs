@@ -24,6 +24,46 @@ impl BatchModels {
         }
         self.last.as_ref().map(|(_, model)| model)
     }
+
+    /// [`Self::of`], keeping the constants of a batch that mixes models in `slot` from one
+    /// tick to the next; a batch of one model goes through [`Self::of`] (the next batch
+    /// usually flies it too, and a slot per batch of a one-type fleet would only cost memory).
+    #[inline(always)]
+    pub fn of_kept<'a>(&'a mut self, slot: Option<&'a mut LaneSlot>, models: [&FlightModel; LANES]) -> Option<&'a FlightModel<F64s>> {
+        let identities: [usize; LANES] = models.map(|model| std::ptr::from_ref(model) as usize);
+        match slot {
+            Some(slot) if identities.iter().any(|&identity| identity != identities[0]) => slot.of(identities, models),
+            _ => self.of(models),
+        }
+    }
+}
+
+/// The gathered constants of one batch that mixes models ([`BatchModels::of_kept`]), kept
+/// across ticks: a dispersed Monte Carlo fleet flies a model per aircraft, and gathering
+/// them at every step took a third of such a study's time (10.0 against 15.0 M
+/// aircraft-steps/s for the same study without dispersions). Valid while the batch flies the
+/// models at the same addresses: whoever keeps slots between ticks must clear them when
+/// the models may have changed (the engine does when its model table changes).
+#[derive(Default)]
+pub struct LaneSlot(Option<Box<KeptBatch>>);
+
+/// A slot's batch: its models' addresses and their constants in lanes (`None`: the models
+/// do not share their options, the batch flies one by one).
+struct KeptBatch {
+    identities: [usize; LANES],
+    model: Option<FlightModel<F64s>>,
+}
+
+impl LaneSlot {
+    #[inline(always)]
+    fn of(&mut self, identities: [usize; LANES], models: [&FlightModel; LANES]) -> Option<&FlightModel<F64s>> {
+        match &mut self.0 {
+            Some(kept) if kept.identities == identities => {}
+            Some(kept) => **kept = KeptBatch { identities, model: FlightModel::gather(models) },
+            None => self.0 = Some(Box::new(KeptBatch { identities, model: FlightModel::gather(models) })),
+        }
+        self.0.as_ref().and_then(|kept| kept.model.as_ref())
+    }
 }
 
 /// One value per aircraft of a run of rows. `batch` must give, lane by lane, exactly the

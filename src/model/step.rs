@@ -15,6 +15,7 @@ use crate::propulsion::IDLE_SPEED;
 use crate::validity::{self, DomainExit, MAX_ALPHA_RAD};
 use crate::{Controls, FlightModel, PreparedControls, State, StateTerms};
 use crate::batch::BatchModels;
+pub use crate::batch::LaneSlot;
 
 pub use crate::validity::{MACH_LIMIT, MACH_WARNING};
 
@@ -149,6 +150,19 @@ pub fn advance_all<'a>(integrator: Integrator, dt_s: f64, time_s: f64, lanes: im
 
 /// [`advance_all`] on a given instruction set (one the CPU has: see
 /// [`InstructionSet::is_available`]; any other runs the baseline kernel).
+pub fn advance_all_on<'a>(
+    instruction_set: InstructionSet,
+    integrator: Integrator,
+    dt_s: f64,
+    time_s: f64,
+    lanes: impl IntoIterator<Item = Lane<'a>>,
+) -> usize {
+    advance_all_kept(instruction_set, integrator, dt_s, time_s, lanes, &mut [])
+}
+
+/// [`advance_all_on`], the constants of the batches that mix models kept in `slots` (batch
+/// `k` of the flying lanes in `slots[k]`, while there are slots) for the next tick over the
+/// same lanes (see [`LaneSlot`]). The bits do not depend on the slots.
 ///
 /// Windows of the flying lanes are collected into one buffer, then taken LANES at a time by
 /// reference: filling a batch array from the iterator and unwrapping it ran out of line and
@@ -157,15 +171,17 @@ pub fn advance_all<'a>(integrator: Integrator, dt_s: f64, time_s: f64, lanes: im
 /// not generic over the iterator: the kernel is compiled once per instruction set in this
 /// crate, not again for every caller's iterator type (that had made the engine's crate
 /// take several times longer to build).
-pub fn advance_all_on<'a>(
+pub fn advance_all_kept<'a>(
     instruction_set: InstructionSet,
     integrator: Integrator,
     dt_s: f64,
     time_s: f64,
     lanes: impl IntoIterator<Item = Lane<'a>>,
+    slots: &mut [LaneSlot],
 ) -> usize {
     let mut flying = lanes.into_iter().filter(|lane| lane.health.status == FlightStatus::Flying);
     let mut window: Vec<Lane<'a>> = Vec::with_capacity(WINDOW_LANES);
+    let mut slots = slots.iter_mut();
     let mut models = BatchModels::default();
     let mut changed = 0;
     loop {
@@ -174,7 +190,7 @@ pub fn advance_all_on<'a>(
         let mut batches = window.chunks_exact_mut(LANES);
         for batch in batches.by_ref() {
             let batch: &mut [Lane<'a>; LANES] = batch.try_into().expect("chunks_exact_mut gives whole batches");
-            changed += match models.of(std::array::from_fn(|lane| batch[lane].model)) {
+            changed += match models.of_kept(slots.next(), std::array::from_fn(|lane| batch[lane].model)) {
                 Some(model) => advance_batch_on(instruction_set, model, integrator, dt_s, time_s, batch),
                 None => one_by_one(integrator, dt_s, time_s, batch),
             };

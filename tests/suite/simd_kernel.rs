@@ -88,6 +88,11 @@ fn every_instruction_set_gives_the_scalar_bits() {
 /// Models that differ in their numbers (gathered into lanes) and in their equations' switches
 /// (a batch that mixes switches flies one by one).
 fn mixed_models() -> Vec<FlightModel> {
+    mixed_models_weighing(1.0)
+}
+
+/// [`mixed_models`] with every mass scaled by `mass_factor`.
+fn mixed_models_weighing(mass_factor: f64) -> Vec<FlightModel> {
     use skyfleet::model::aircraft::{BankKinematics, DragLift};
     use skyfleet::model::environment::{GravityModel, TropopausePressure};
     use skyfleet::model::propulsion::ThrustModel;
@@ -102,7 +107,14 @@ fn mixed_models() -> Vec<FlightModel> {
     switched.options.environment.tropopause_pressure = TropopausePressure::Derived;
     let mut turbofan = transport.clone();
     turbofan.engine.thrust_model = ThrustModel::BartelYoungHowe { bypass_ratio: 5.0, variant: Default::default() };
-    [transport, bizjet, switched, turbofan].iter().map(common::model_of).collect()
+    let mut definitions = [transport, bizjet, switched, turbofan];
+    definitions.iter_mut().for_each(|definition| definition.mass_kg *= mass_factor);
+    definitions.iter().map(common::model_of).collect()
+}
+
+/// The lanes of a fleet whose aircraft `i` flies `models[kinds[i]]`, holding its controls.
+fn mixed_lanes<'a>(fleet: &'a mut [(State, Controls, Health)], kinds: &'a [usize], models: &'a [FlightModel]) -> impl Iterator<Item = Lane<'a>> {
+    fleet.iter_mut().zip(kinds).map(|((state, controls, health), kind)| Lane { model: &models[*kind], state, controls, pilot: None, health })
 }
 
 #[test]
@@ -134,16 +146,43 @@ fn mixed_fleets_give_every_aircraft_its_scalar_bits() {
     assert!(by_kind(0) != by_kind(2), "the switches change the flight");
     for set in InstructionSet::ALL.into_iter().filter(|set| set.is_available()) {
         let lanes = run_fleet(&|fleet, time_s| {
-            let lanes = fleet.iter_mut().zip(&kinds).map(|((state, controls, health), kind)| Lane {
-                model: &models[*kind],
-                state,
-                controls,
-                pilot: None,
-                health,
-            });
-            step::advance_all_on(set, Integrator::Rk4, 0.01, time_s, lanes);
+            step::advance_all_on(set, Integrator::Rk4, 0.01, time_s, mixed_lanes(fleet, &kinds, &models));
         });
         assert_eq!(bits(&lanes), bits(&scalar), "{} kernel, mixed fleet", set.name());
+    }
+}
+
+/// The engine's Step pass keeps the gathered constants of batches that mix models from tick
+/// to tick (`step::advance_all_kept`). Every aircraft still gets its scalar bits: while the
+/// batches shift as aircraft stop (a kept slot then meets other aircraft), and when the
+/// fleet flies other models from tick 100 on (clones elsewhere in memory, heavier), which
+/// the slots must not mistake for the models they kept.
+#[test]
+fn kept_lane_constants_follow_their_batches_and_their_models() {
+    let (light, heavy) = (mixed_models(), mixed_models_weighing(1.2));
+    let kinds: Vec<usize> = (0..45).map(|index| [0, 1, 0, 0, 1, 2, 3, 1][index % 8]).collect();
+    let models_at = |index: usize| if index < 100 { &light } else { &heavy };
+    let scalar = run(&light[0], 200, |fleet, time_s| {
+        let models = models_at((time_s / 0.01).round() as usize);
+        for ((x, u, h), kind) in fleet.iter_mut().zip(&kinds) {
+            step::advance(&models[*kind], Integrator::Rk4, 0.01, time_s, x, u, h);
+        }
+    });
+    let stopped = scalar.iter().filter(|(_, _, h)| h.status != FlightStatus::Flying).count();
+    assert!((3..40).contains(&stopped), "{stopped} of {} stopped: the batches shift", scalar.len());
+    let unkept = run(&light[0], 200, |fleet, time_s| {
+        for (x, u, h) in fleet.iter_mut() {
+            step::advance(&light[0], Integrator::Rk4, 0.01, time_s, x, u, h);
+        }
+    });
+    assert!(bits(&scalar) != bits(&unkept), "the mixed and heavier models change the flight");
+    for set in InstructionSet::ALL.into_iter().filter(|set| set.is_available()) {
+        let mut slots: Vec<step::LaneSlot> = (0..kinds.len().div_ceil(16)).map(|_| step::LaneSlot::default()).collect();
+        let kept = run(&light[0], 200, |fleet, time_s| {
+            let models = models_at((time_s / 0.01).round() as usize);
+            step::advance_all_kept(set, Integrator::Rk4, 0.01, time_s, mixed_lanes(fleet, &kinds, models), &mut slots);
+        });
+        assert_eq!(bits(&kept), bits(&scalar), "{} kernel, kept constants", set.name());
     }
 }
 
