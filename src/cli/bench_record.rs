@@ -22,27 +22,20 @@ pub const REPEATS: usize = 5;
 pub struct RecordedTiming {
     pub unrecorded_s: f64,
     pub recorded_s: f64,
-    /// CPU time of the simulation (calling) thread: robust to other load on the machine.
-    pub unrecorded_sim_cpu_s: f64,
-    pub recorded_sim_cpu_s: f64,
+    /// CPU time of the recording's writer thread (encoding, compression, writes).
+    pub writer_cpu_s: f64,
     /// CPU time of the whole process (simulation plus writer thread).
     pub unrecorded_process_cpu_s: f64,
     pub recorded_process_cpu_s: f64,
     pub summary: RecordingSummary,
 }
 
-/// Wall, calling-thread CPU and process CPU seconds of one timed run.
+/// Wall and process CPU seconds of one timed run (the simulation runs on the fleet's
+/// workers, so the calling thread's own CPU says nothing).
 #[derive(Clone, Copy)]
 struct Cost {
     wall_s: f64,
-    thread_cpu_s: f64,
     process_cpu_s: f64,
-}
-
-/// CPU time of the calling thread, s (Linux `/proc/thread-self/schedstat`; 0 elsewhere).
-fn thread_cpu_s() -> f64 {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap_or_default();
-    text.split_whitespace().next().and_then(|ns| ns.parse::<f64>().ok()).map_or(0.0, |ns| ns * 1e-9)
 }
 
 /// User plus system CPU time of the process, s (Linux `/proc/self/stat`, 100 Hz ticks).
@@ -57,21 +50,16 @@ fn process_cpu_s() -> f64 {
 /// Starts measuring; `finish` gives the cost since.
 struct Meter {
     start: Instant,
-    thread_cpu_s: f64,
     process_cpu_s: f64,
 }
 
 impl Meter {
     fn start() -> Self {
-        Meter { start: Instant::now(), thread_cpu_s: thread_cpu_s(), process_cpu_s: process_cpu_s() }
+        Meter { start: Instant::now(), process_cpu_s: process_cpu_s() }
     }
 
     fn finish(&self) -> Cost {
-        Cost {
-            wall_s: self.start.elapsed().as_secs_f64(),
-            thread_cpu_s: thread_cpu_s() - self.thread_cpu_s,
-            process_cpu_s: process_cpu_s() - self.process_cpu_s,
-        }
+        Cost { wall_s: self.start.elapsed().as_secs_f64(), process_cpu_s: process_cpu_s() - self.process_cpu_s }
     }
 }
 
@@ -88,11 +76,12 @@ pub struct BenchRun<'a> {
 /// Alternates unrecorded and recorded runs of `steps` steps (after a warm-up of 5 %), the
 /// recorded span including `finish`; returns the medians.
 pub fn time_recorded(run: &BenchRun<'_>, path: &Path) -> Result<RecordedTiming, CliError> {
-    let (mut unrecorded, mut recorded, mut summary) = (Vec::new(), Vec::new(), None);
+    let (mut unrecorded, mut recorded, mut writer_cpu_s, mut summary) = (Vec::new(), Vec::new(), Vec::new(), None);
     for _ in 0..REPEATS {
         unrecorded.push(time_one(run, None)?.0);
         let (cost, finished) = time_one(run, Some(path))?;
         recorded.push(cost);
+        writer_cpu_s.extend(finished.as_ref().map(|summary| summary.totals.cpu_s));
         summary = finished;
     }
     let summary = summary.ok_or_else(|| CliError::input("no recorded run"))?;
@@ -100,8 +89,7 @@ pub fn time_recorded(run: &BenchRun<'_>, path: &Path) -> Result<RecordedTiming, 
     Ok(RecordedTiming {
         unrecorded_s: pick(&unrecorded, |c| c.wall_s),
         recorded_s: pick(&recorded, |c| c.wall_s),
-        unrecorded_sim_cpu_s: pick(&unrecorded, |c| c.thread_cpu_s),
-        recorded_sim_cpu_s: pick(&recorded, |c| c.thread_cpu_s),
+        writer_cpu_s: median(&mut writer_cpu_s),
         unrecorded_process_cpu_s: pick(&unrecorded, |c| c.process_cpu_s),
         recorded_process_cpu_s: pick(&recorded, |c| c.process_cpu_s),
         summary,
@@ -147,7 +135,6 @@ fn time_one(run: &BenchRun<'_>, path: Option<&Path>) -> Result<(Cost, Option<Rec
 pub fn report(recorded: &RecordedTiming, aircraft: usize, steps: u64, json: bool) {
     let (unrecorded_s, recorded_s) = (recorded.unrecorded_s, recorded.recorded_s);
     let overhead_percent = 100.0 * (recorded_s / unrecorded_s - 1.0);
-    let sim_cpu_percent = 100.0 * (recorded.recorded_sim_cpu_s / recorded.unrecorded_sim_cpu_s - 1.0);
     let process_cpu_percent = 100.0 * (recorded.recorded_process_cpu_s / recorded.unrecorded_process_cpu_s - 1.0);
     let aircraft_steps = aircraft as f64 * steps as f64;
     let summary = &recorded.summary;
@@ -157,8 +144,7 @@ pub fn report(recorded: &RecordedTiming, aircraft: usize, steps: u64, json: bool
             "unrecorded_s": unrecorded_s,
             "recorded_s": recorded_s,
             "repeats": REPEATS,
-            "sim_thread_cpu_s": [recorded.unrecorded_sim_cpu_s, recorded.recorded_sim_cpu_s],
-            "sim_thread_cpu_overhead_percent": sim_cpu_percent,
+            "writer_thread_cpu_s": recorded.writer_cpu_s,
             "process_cpu_s": [recorded.unrecorded_process_cpu_s, recorded.recorded_process_cpu_s],
             "process_cpu_overhead_percent": process_cpu_percent,
             "overhead_percent": overhead_percent,
@@ -179,8 +165,8 @@ pub fn report(recorded: &RecordedTiming, aircraft: usize, steps: u64, json: bool
         "logging    : {unrecorded_s:.3} s without, {recorded_s:.3} s with recording (medians of {REPEATS} alternated runs): overhead {overhead_percent:+.1} %"
     );
     println!(
-        "CPU        : simulation thread {:.3} → {:.3} s ({sim_cpu_percent:+.1} %), process {:.2} → {:.2} s ({process_cpu_percent:+.1} %)",
-        recorded.unrecorded_sim_cpu_s, recorded.recorded_sim_cpu_s, recorded.unrecorded_process_cpu_s, recorded.recorded_process_cpu_s
+        "CPU        : process {:.2} → {:.2} s ({process_cpu_percent:+.1} %), of which the writer thread {:.3} s",
+        recorded.unrecorded_process_cpu_s, recorded.recorded_process_cpu_s, recorded.writer_cpu_s
     );
     println!(
         "file       : {} bytes, {} messages, {} aircraft-samples ({} fleet entries + {} watch), {:.1} bytes/aircraft-sample",

@@ -67,6 +67,14 @@ pub struct WriterTotals {
     pub flushes: u64,
     pub first_log_time_ns: Option<u64>,
     pub last_log_time_ns: Option<u64>,
+    /// CPU time of the writer thread until the file was finished, s (Linux; 0 elsewhere).
+    pub cpu_s: f64,
+}
+
+/// CPU time of the calling thread so far, s (Linux `/proc/thread-self/schedstat`; 0 elsewhere).
+pub fn thread_cpu_s() -> f64 {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap_or_default();
+    text.split_whitespace().next().and_then(|ns| ns.parse::<f64>().ok()).map_or(0.0, |ns| ns * 1e-9)
 }
 
 /// The open file, with what every message write needs.
@@ -232,7 +240,9 @@ pub(crate) fn run(
             ToWriter::Finish => break,
         }
     }
-    writer.finish()
+    let mut totals = writer.finish()?;
+    totals.cpu_s = thread_cpu_s();
+    Ok(totals)
 }
 
 impl RecordWriter {

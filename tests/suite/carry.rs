@@ -100,6 +100,27 @@ fn bench_runs_with_its_default_aircraft_outside_the_repository() {
     stdout_ok(&bizjet);
 }
 
+/// `bench --record` times recorded runs against unrecorded ones (fleet 10 Hz, the first 16
+/// aircraft at 50 Hz) and says what the recording cost: the file it left, its samples and
+/// bytes per sample, and the writer thread's CPU (the simulation runs on the pool's workers).
+#[test]
+fn bench_record_reports_its_file_and_what_the_writer_cost() {
+    let dir = out_dir("carry", "bench-record");
+    let args = ["bench", "--aircraft", "64", "--steps", "200", "--threads", "2", "--no-baseline", "--json", "--record", "b.mcap"];
+    let text = stdout_ok(&skyfleet_in(&dir, &args));
+    let reports: Vec<serde_json::Value> = text.lines().map(|line| serde_json::from_str(line).expect("a JSON line")).collect();
+    let recording = reports.last().expect("the recording's report");
+    // 10 warm-up and 200 timed ticks: fleet samples at ticks 0, 10, …, 200, watch at 0, 2, …, 208.
+    assert_eq!(recording["aircraft_samples"].as_u64(), Some(21 * 64 + 105 * 16), "{recording}");
+    let bytes = std::fs::metadata(dir.join("b.mcap")).expect("the recording is left").len();
+    assert_eq!(recording["bytes"].as_u64(), Some(bytes), "{recording}");
+    let per_sample = recording["bytes_per_aircraft_sample"].as_f64().unwrap();
+    assert!((20.0..400.0).contains(&per_sample), "{recording}");
+    let writer_cpu_s = recording["writer_thread_cpu_s"].as_f64().unwrap();
+    let recorded_s = recording["recorded_s"].as_f64().unwrap();
+    assert!(writer_cpu_s > 0.0 && writer_cpu_s < recorded_s, "{recording}");
+}
+
 #[test]
 fn init_writes_examples_that_check_run_and_fly_a_study_outside_the_repository() {
     let dir = out_dir("carry", "init");
