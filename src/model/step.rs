@@ -191,15 +191,61 @@ pub fn advance_all_kept<'a>(
         for batch in batches.by_ref() {
             let batch: &mut [Lane<'a>; LANES] = batch.try_into().expect("chunks_exact_mut gives whole batches");
             changed += match models.of_kept(slots.next(), std::array::from_fn(|lane| batch[lane].model)) {
-                Some(model) => advance_batch_on(instruction_set, model, integrator, dt_s, time_s, batch),
+                Some(model) => advance_batch_on(instruction_set, model, integrator, dt_s, time_s, batch, LANES),
                 None => one_by_one(integrator, dt_s, time_s, batch),
             };
         }
-        changed += one_by_one(integrator, dt_s, time_s, batches.into_remainder());
+        let rest = batches.into_remainder();
+        changed += match rest.len() {
+            0 => 0,
+            len if len < PADDED_FROM => one_by_one(integrator, dt_s, time_s, rest),
+            _ => padded(instruction_set, &mut models, slots.next(), integrator, dt_s, time_s, rest),
+        };
         if window.len() < WINDOW_LANES {
             return changed;
         }
     }
+}
+
+/// Fewest aircraft left after a run's whole batches that fly as one padded batch
+/// ([`padded`]) rather than one by one: a batch costs about as much as four scalar steps
+/// (`bench`: about 60 ns per aircraft-step in lanes, 250 ns one by one). A 200-sample study
+/// left 8 of its aircraft to the scalar path, a seventh of its time.
+const PADDED_FROM: usize = 4;
+
+/// The last `lanes` of a run (fewer than [`LANES`]) as one batch: the empty lanes fly copies
+/// of the first aircraft (without its pilot) in spare storage, and their results are thrown
+/// away. Each lane's arithmetic is its own, so the real lanes get their bits.
+fn padded(
+    instruction_set: InstructionSet,
+    models: &mut BatchModels,
+    slot: Option<&mut LaneSlot>,
+    integrator: Integrator,
+    dt_s: f64,
+    time_s: f64,
+    lanes: &mut [Lane<'_>],
+) -> usize {
+    let real = lanes.len();
+    let first_model = lanes[0].model;
+    let Some(model) = models.of_kept(slot, std::array::from_fn(|lane| lanes.get(lane).map_or(first_model, |lane| lane.model))) else {
+        return one_by_one(integrator, dt_s, time_s, lanes);
+    };
+    let mut spares = [(*lanes[0].state, *lanes[0].controls, *lanes[0].health); LANES];
+    let (mut spares, mut lanes) = (spares.iter_mut(), lanes.iter_mut());
+    let mut batch: [Lane<'_>; LANES] = std::array::from_fn(|_| match lanes.next() {
+        Some(lane) => Lane {
+            model: lane.model,
+            state: &mut *lane.state,
+            controls: &mut *lane.controls,
+            pilot: lane.pilot.as_mut().map(|pilot| Pilot { plan: pilot.plan, memory: &mut *pilot.memory }),
+            health: &mut *lane.health,
+        },
+        None => {
+            let (state, controls, health) = spares.next().expect("a spare per empty lane");
+            Lane { model: first_model, state, controls, pilot: None, health }
+        }
+    });
+    advance_batch_on(instruction_set, model, integrator, dt_s, time_s, &mut batch, real)
 }
 
 /// [`advance_batch`] compiled for `instruction_set`: one kernel per set, whatever the caller.
@@ -211,8 +257,9 @@ fn advance_batch_on(
     dt_s: f64,
     time_s: f64,
     batch: &mut [Lane<'_>; LANES],
+    real: usize,
 ) -> usize {
-    run_on(instruction_set, BatchStep { model, integrator, dt_s, time_s, batch })
+    run_on(instruction_set, BatchStep { model, integrator, dt_s, time_s, batch, real })
 }
 
 /// One batch's step as a kernel for [`run_on`].
@@ -222,14 +269,16 @@ struct BatchStep<'m, 'b, 'l> {
     dt_s: f64,
     time_s: f64,
     batch: &'b mut [Lane<'l>; LANES],
+    /// Lanes `..real` are aircraft; the rest pad a run's last batch ([`padded`]).
+    real: usize,
 }
 
 impl LaneKernel for BatchStep<'_, '_, '_> {
     type Output = usize;
     #[inline(always)]
     fn run(self) -> usize {
-        let BatchStep { model, integrator, dt_s, time_s, batch } = self;
-        advance_batch(model, integrator, dt_s, time_s, batch)
+        let BatchStep { model, integrator, dt_s, time_s, batch, real } = self;
+        advance_batch(model, integrator, dt_s, time_s, batch, real)
     }
 }
 
@@ -243,9 +292,10 @@ fn one_by_one(integrator: Integrator, dt_s: f64, time_s: f64, lanes: &mut [Lane<
 
 /// [`LANES`] flying aircraft through one step in vector lanes: the first stage's
 /// transcendental terms, from which the pilots read the air to set u_k; then every stage's
-/// blocks; then each aircraft's validity and ground checks.
+/// blocks; then the validity and ground checks of lanes `..real` (the others pad the batch:
+/// their results are dropped).
 #[inline(always)]
-fn advance_batch(model: &FlightModel<F64s>, integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES]) -> usize {
+fn advance_batch(model: &FlightModel<F64s>, integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES], real: usize) -> usize {
     let states = State::gather(std::array::from_fn(|lane| &*batch[lane].state));
     let first_stage = StateTerms::new(&states);
     fly_pilots(time_s, dt_s, batch, &first_stage.altitude);
@@ -254,7 +304,7 @@ fn advance_batch(model: &FlightModel<F64s>, integrator: Integrator, dt_s: f64, t
     let next = integrator::step_generic(integrator, &states, dt_s, &mut rates);
     let quiet = quiet(&next);
     let mut changed = 0;
-    for (index, lane) in batch.iter_mut().enumerate() {
+    for (index, lane) in batch.iter_mut().enumerate().take(real) {
         if quiet.0[index] {
             *lane.state = next.lane(index);
         } else {
