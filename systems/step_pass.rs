@@ -48,6 +48,9 @@ impl StepFollower for NoFollower {
 /// same aircraft.
 pub struct SteppedRows<'a> {
     pub models: &'a [FlightModel],
+    /// The constants the step kept for these rows' batches that mix models (slot `k` for
+    /// the `k`-th batch of the rows that flew; see [`LaneSlot::kept`]); may be empty.
+    pub kept: &'a [LaneSlot],
     pub states: &'a [FlightState],
     pub controls: &'a [ControlInputs],
     pub aircraft: &'a [Aircraft],
@@ -122,7 +125,8 @@ pub fn integrate_fleet<F: StepFollower>(
 
 /// The constants of the Step pass's batches that mix models, kept from tick to tick
 /// ([`LaneSlot`]): one slot per batch of each table, cleared whenever the [`ModelTable`]
-/// changes (the slots know their models by address). Only the Step pass uses it.
+/// changes (the slots know their models by address). Only the Step pass uses it (and hands
+/// its followers the slots of the rows they follow).
 #[derive(Resource, Default)]
 pub struct KeptLanes {
     tables: Vec<Vec<LaneSlot>>,
@@ -246,10 +250,11 @@ impl<F: StepFollower> StepContext<'_, F> {
                     }
                 },
             );
-            step::advance_all_kept(InstructionSet::detected(), self.clock.integrator, self.clock.dt_s, self.clock.time_s(), lanes, slots)
+            step::advance_all_kept(InstructionSet::detected(), self.clock.integrator, self.clock.dt_s, self.clock.time_s(), lanes, &mut *slots)
         };
         if let Some(followers) = followers {
-            F::follow(&self.clock, self.settings, &SteppedRows { models: self.models, states, controls, aircraft, statuses }, followers);
+            let rows = SteppedRows { models: self.models, kept: slots, states, controls, aircraft, statuses };
+            F::follow(&self.clock, self.settings, &rows, followers);
         }
         changed
     }

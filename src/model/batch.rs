@@ -55,6 +55,13 @@ struct KeptBatch {
 }
 
 impl LaneSlot {
+    /// The constants this slot keeps, if it keeps them for exactly `models` (lane by lane).
+    #[inline(always)]
+    pub fn kept(&self, models: [&FlightModel; LANES]) -> Option<&FlightModel<F64s>> {
+        let identities: [usize; LANES] = models.map(|model| std::ptr::from_ref(model) as usize);
+        self.0.as_ref().filter(|kept| kept.identities == identities).and_then(|kept| kept.model.as_ref())
+    }
+
     #[inline(always)]
     fn of(&mut self, identities: [usize; LANES], models: [&FlightModel; LANES]) -> Option<&FlightModel<F64s>> {
         match &mut self.0 {

@@ -20,7 +20,10 @@ use crate::systems::events::collect_events;
 use crate::systems::*;
 use crate::model::airspeed::SpeedTarget;
 use crate::maths::lanes::{InstructionSet, LANES, run_on};
-use crate::model::{Controls, FlightModel, Physics, PhysicsLanes, State};
+use crate::maths::{F64s, Gather};
+use crate::model::environment::Atmosphere;
+use crate::model::{Controls, FlightModel, Physics, State};
+use crate::maths::lanes::LaneKernel;
 use crate::step::{FlightStatus, Health};
 
 /// What a watch measures.
@@ -153,18 +156,17 @@ impl OutcomeTracker {
 
     /// One model evaluation.
     fn evaluate(&mut self, model: &FlightModel, x: &State, u: &Controls, time_s: f64) {
-        self.record(model, x, &model.physics(x, u), time_s);
+        self.record(x, &Evaluated::of(model, &model.physics(x, u)), time_s);
     }
 
     /// Takes in one model evaluation G at x: load factor, Mach, fuel flow and the airspeed
     /// target.
-    fn record(&mut self, model: &FlightModel, x: &State, physics: &Physics, time_s: f64) {
-        let outputs = &physics.outputs;
-        let load_factor = outputs.aero.lift_n / (model.motion.mass_kg * outputs.environment.gravity_mps2);
+    fn record(&mut self, x: &State, evaluated: &Evaluated, time_s: f64) {
+        let load_factor = evaluated.load_factor;
         self.max_load_factor = self.max_load_factor.max(load_factor);
         self.min_load_factor = self.min_load_factor.min(load_factor);
-        self.max_mach = self.max_mach.max(outputs.mach);
-        let fuel_flow = outputs.propulsion.fuel_flow_total_kgps;
+        self.max_mach = self.max_mach.max(evaluated.mach);
+        let fuel_flow = evaluated.fuel_flow_kgps;
         if self.last_fuel_flow_kgps.is_finite() {
             self.fuel_used_kg += 0.5 * (self.last_fuel_flow_kgps + fuel_flow) * (time_s - self.last_evaluated_s);
         }
@@ -175,7 +177,7 @@ impl OutcomeTracker {
                 && watch.result.is_nan()
                 && time_s >= watch.after_s
             {
-                let target = speed.true_airspeed_mps(&outputs.environment.atmosphere);
+                let target = speed.true_airspeed_mps(&evaluated.atmosphere);
                 if (x.airspeed_mps - target).abs() <= watch.tolerance {
                     watch.result = time_s;
                 }
@@ -228,9 +230,9 @@ impl TrackingStep {
                     trackers[lane].evaluate(rows.model(first + lane), rows.state(first + lane), rows.controls(first + lane), time_s);
                 }
             } else if evaluations.iter().any(Option::is_some) {
-                let physics = run_on(set, physics_lanes(rows, first));
+                let evaluated = run_on(set, evaluation_lanes(rows, batch, first));
                 for (lane, time_s) in due {
-                    trackers[lane].record(rows.model(first + lane), rows.state(first + lane), &physics[lane], time_s);
+                    trackers[lane].record(rows.state(first + lane), &evaluated[lane], time_s);
                 }
             }
         }
@@ -245,12 +247,77 @@ impl StepFollower for OutcomeTracker {
     }
 }
 
-/// The model evaluations of rows `first..first + LANES`, as a lane kernel.
-fn physics_lanes<'a>(rows: &'a SteppedRows<'_>, first: usize) -> PhysicsLanes<'a> {
-    PhysicsLanes {
-        models: std::array::from_fn(|lane| rows.model(first + lane)),
+/// What a tracker reads of one model evaluation G (eq 1.80).
+#[derive(Clone, Copy, Debug)]
+struct Evaluated {
+    /// n = L / (m g).
+    load_factor: f64,
+    mach: f64,
+    fuel_flow_kgps: f64,
+    /// The air at x, for an airspeed target given as CAS or Mach.
+    atmosphere: Atmosphere,
+}
+
+impl Evaluated {
+    fn of(model: &FlightModel, physics: &Physics) -> Self {
+        let outputs = &physics.outputs;
+        Evaluated {
+            load_factor: outputs.aero.lift_n / (model.motion.mass_kg * outputs.environment.gravity_mps2),
+            mach: outputs.mach,
+            fuel_flow_kgps: outputs.propulsion.fuel_flow_total_kgps,
+            atmosphere: outputs.environment.atmosphere,
+        }
+    }
+}
+
+/// The model evaluations of rows `first..first + LANES` (batch `batch` of the rows), as a
+/// lane kernel that takes only what the trackers read out of the lanes.
+fn evaluation_lanes<'a>(rows: &'a SteppedRows<'_>, batch: usize, first: usize) -> EvaluationLanes<'a> {
+    let models: [&FlightModel; LANES] = std::array::from_fn(|lane| rows.model(first + lane));
+    EvaluationLanes {
+        kept: rows.kept.get(batch).and_then(|slot| slot.kept(models)),
+        models,
         states: std::array::from_fn(|lane| rows.state(first + lane)),
         controls: std::array::from_fn(|lane| rows.controls(first + lane)),
+    }
+}
+
+/// G of [`LANES`] samples in lanes, lane by lane bit-identical to [`FlightModel::physics`]:
+/// with the constants the step kept for their batch (a dispersed study's samples each fly
+/// their own model), else gathered; one by one when their models do not share options.
+struct EvaluationLanes<'a> {
+    kept: Option<&'a FlightModel<F64s>>,
+    models: [&'a FlightModel; LANES],
+    states: [&'a State; LANES],
+    controls: [&'a Controls; LANES],
+}
+
+impl LaneKernel for EvaluationLanes<'_> {
+    type Output = [Evaluated; LANES];
+    #[inline(always)]
+    fn run(self) -> [Evaluated; LANES] {
+        let gathered;
+        let model = match self.kept {
+            Some(model) => model,
+            None => match FlightModel::gather(self.models) {
+                Some(model) => {
+                    gathered = model;
+                    &gathered
+                }
+                None => {
+                    let one = |lane: usize| Evaluated::of(self.models[lane], &self.models[lane].physics(self.states[lane], self.controls[lane]));
+                    return std::array::from_fn(one);
+                }
+            },
+        };
+        let physics = model.physics(&State::gather(self.states), &<Controls<F64s> as Gather>::gather(self.controls));
+        let outputs = &physics.outputs;
+        std::array::from_fn(|lane| Evaluated {
+            load_factor: outputs.aero.lift_n.lane(lane) / (self.models[lane].motion.mass_kg * outputs.environment.gravity_mps2.lane(lane)),
+            mach: outputs.mach.lane(lane),
+            fuel_flow_kgps: outputs.propulsion.fuel_flow_total_kgps.lane(lane),
+            atmosphere: outputs.environment.atmosphere.lane(lane),
+        })
     }
 }
 

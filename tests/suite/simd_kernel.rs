@@ -295,7 +295,7 @@ fn trackers_followed_in_lanes_end_with_the_bits_of_one_by_one_updates() {
         let states: Vec<_> = fleet.iter().map(|(x, _, _)| FlightState(*x)).collect();
         let controls: Vec<_> = fleet.iter().map(|(_, u, _)| ControlInputs(*u)).collect();
         let statuses: Vec<_> = fleet.iter().map(|(_, _, h)| Status { health: *h, ..Status::default() }).collect();
-        let rows = SteppedRows { models: &[model], states: &states, controls: &controls, aircraft: &aircraft, statuses: &statuses };
+        let rows = SteppedRows { models: &[model], kept: &[], states: &states, controls: &controls, aircraft: &aircraft, statuses: &statuses };
         tracking.follow(&rows, &mut followed);
         for (tracker, (x, u, h)) in one_by_one.iter_mut().zip(&fleet) {
             tracker.update(&model, x, u, h, tracking.step_end_s, tracking.evaluate);
@@ -303,6 +303,54 @@ fn trackers_followed_in_lanes_end_with_the_bits_of_one_by_one_updates() {
     }
     assert!(followed.iter().any(|t| t.max_load_factor.is_finite() && t.fuel_used_kg > 0.0), "the trackers evaluated the model");
     assert!(followed.iter().filter(|t| t.watches[0].result.is_finite()).count() < fleet.len(), "not every watch fired");
+    for (index, (lanes, scalar)) in followed.iter().zip(&one_by_one).enumerate() {
+        assert_eq!(format!("{lanes:?}"), format!("{scalar:?}"), "sample {index}");
+    }
+}
+
+/// A dispersed study's trackers evaluate the model with the constants the Step pass kept for
+/// their batch (every sample its own model). They still end with the bits of one-by-one
+/// updates, the airspeed-target watch (which reads the air out of the lanes) included.
+#[test]
+fn trackers_on_the_steps_kept_constants_end_with_one_by_one_bits() {
+    use skyfleet::model::airspeed::{SpeedSpec, SpeedTarget};
+    use skyfleet::montecarlo::tracker::{OutcomeTracker, TrackerSettings, TrackingStep, Watch, WatchKind};
+    use skyfleet::systems::SteppedRows;
+    use skyfleet::systems::{Aircraft, AircraftId, ControlInputs, FlightState, ModelRef, SimClock, Status};
+    let mut fleet = fleet(&transport());
+    let models: Vec<FlightModel> = (0..fleet.len())
+        .map(|index| {
+            let mut definition = common::transport_definition();
+            definition.mass_kg *= 1.0 + 0.02 * (index % 5) as f64;
+            common::model_of(&definition)
+        })
+        .collect();
+    let watches = || {
+        let target = SpeedTarget::new(SpeedSpec::Mach(0.7));
+        vec![Watch::time_to(WatchKind::SpeedTarget(target), 0.0, 0.5, 0.0), Watch::time_to(WatchKind::Altitude, 9000.0, 0.5, 0.0)]
+    };
+    let mut one_by_one: Vec<_> = fleet.iter().zip(&models).map(|((x, u, _), model)| OutcomeTracker::new(model, x, u, watches())).collect();
+    let mut followed = one_by_one.clone();
+    let aircraft: Vec<_> = (0..fleet.len() as u32).map(|id| Aircraft { id: AircraftId(id), model: ModelRef(id) }).collect();
+    let mut slots: Vec<step::LaneSlot> = (0..fleet.len().div_ceil(16)).map(|_| step::LaneSlot::default()).collect();
+    let mut clock = SimClock { step_index: 0, dt_s: 0.01, integrator: Integrator::Rk4, observe_every: 0 };
+    let set = InstructionSet::detected();
+    for step_index in 0..300 {
+        clock.step_index = step_index;
+        let lanes = fleet.iter_mut().zip(&models).map(|((state, controls, health), model)| Lane { model, state, controls, pilot: None, health });
+        step::advance_all_kept(set, Integrator::Rk4, 0.01, clock.time_s(), lanes, &mut slots);
+        let tracking = TrackingStep::at(&clock, &TrackerSettings { evaluate_every: 7 });
+        let states: Vec<_> = fleet.iter().map(|(x, _, _)| FlightState(*x)).collect();
+        let controls: Vec<_> = fleet.iter().map(|(_, u, _)| ControlInputs(*u)).collect();
+        let statuses: Vec<_> = fleet.iter().map(|(_, _, h)| Status { health: *h, ..Status::default() }).collect();
+        let rows = SteppedRows { models: &models, kept: &slots, states: &states, controls: &controls, aircraft: &aircraft, statuses: &statuses };
+        tracking.follow(&rows, &mut followed);
+        for ((tracker, (x, u, h)), model) in one_by_one.iter_mut().zip(&fleet).zip(&models) {
+            tracker.update(model, x, u, h, tracking.step_end_s, tracking.evaluate);
+        }
+    }
+    assert!(followed.iter().any(|t| t.watches[0].result.is_finite()), "some airspeed target was met");
+    assert!(followed.iter().any(|t| t.max_load_factor.is_finite() && t.fuel_used_kg > 0.0), "the trackers evaluated the model");
     for (index, (lanes, scalar)) in followed.iter().zip(&one_by_one).enumerate() {
         assert_eq!(format!("{lanes:?}"), format!("{scalar:?}"), "sample {index}");
     }
