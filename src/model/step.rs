@@ -208,9 +208,9 @@ pub fn advance_all_kept<'a>(
 }
 
 /// Fewest aircraft left after a run's whole batches that fly as one padded batch
-/// ([`padded`]) rather than one by one: a batch costs about as much as four scalar steps
-/// (`bench`: about 60 ns per aircraft-step in lanes, 250 ns one by one). A 200-sample study
-/// left 8 of its aircraft to the scalar path, a seventh of its time.
+/// ([`padded`]) rather than one by one. In a profile of the 1000-aircraft bench before the
+/// padding, the 8 aircraft of the scalar path took 3.3 % of the samples and the 992 in lanes
+/// 64 %: about 6.5 lanes per scalar step, so a batch of 16 lanes pays from 3 aircraft on.
 const PADDED_FROM: usize = 4;
 
 /// The last `lanes` of a run (fewer than [`LANES`]) as one batch: the empty lanes fly copies
