@@ -30,7 +30,7 @@ impl BatchModels {
     /// usually flies it too, and a slot per batch of a one-type fleet would only cost memory).
     #[inline(always)]
     pub fn of_kept<'a>(&'a mut self, slot: Option<&'a mut LaneSlot>, models: [&FlightModel; LANES]) -> Option<&'a FlightModel<F64s>> {
-        let identities: [usize; LANES] = models.map(|model| std::ptr::from_ref(model) as usize);
+        let identities = identities(models);
         match slot {
             Some(slot) if identities.iter().any(|&identity| identity != identities[0]) => slot.of(identities, models),
             _ => self.of(models),
@@ -47,6 +47,12 @@ impl BatchModels {
 #[derive(Default)]
 pub struct LaneSlot(Option<Box<KeptBatch>>);
 
+/// The models' addresses, lane by lane: what a [`LaneSlot`] knows its batch by.
+#[inline(always)]
+fn identities(models: [&FlightModel; LANES]) -> [usize; LANES] {
+    models.map(|model| std::ptr::from_ref(model) as usize)
+}
+
 /// A slot's batch: its models' addresses and their constants in lanes (`None`: the models
 /// do not share their options, the batch flies one by one).
 struct KeptBatch {
@@ -58,7 +64,7 @@ impl LaneSlot {
     /// The constants this slot keeps, if it keeps them for exactly `models` (lane by lane).
     #[inline(always)]
     pub fn kept(&self, models: [&FlightModel; LANES]) -> Option<&FlightModel<F64s>> {
-        let identities: [usize; LANES] = models.map(|model| std::ptr::from_ref(model) as usize);
+        let identities = identities(models);
         self.0.as_ref().filter(|kept| kept.identities == identities).and_then(|kept| kept.model.as_ref())
     }
 

@@ -105,17 +105,42 @@ pub struct PhysicsLanes<'a> {
     pub models: [&'a FlightModel; LANES],
     pub states: [&'a State; LANES],
     pub controls: [&'a Controls; LANES],
+    /// The models' constants already in lanes (kept by the step for this batch), if any;
+    /// else they are gathered.
+    pub kept: Option<&'a FlightModel<F64s>>,
+}
+
+impl PhysicsLanes<'_> {
+    /// G of the batch in lanes, or `None` when its models do not share their options (then
+    /// each must be evaluated on its own). For kernels that read only part of G.
+    #[inline(always)]
+    pub fn in_lanes(&self) -> Option<Physics<F64s>> {
+        let gathered;
+        let model = match self.kept {
+            Some(model) => model,
+            None => {
+                gathered = FlightModel::gather(self.models)?;
+                &gathered
+            }
+        };
+        Some(model.physics(&State::gather(self.states), &Controls::gather(self.controls)))
+    }
+
+    /// G of aircraft `lane` on its own.
+    #[inline(always)]
+    pub fn one(&self, lane: usize) -> Physics {
+        self.models[lane].physics(self.states[lane], self.controls[lane])
+    }
 }
 
 impl LaneKernel for PhysicsLanes<'_> {
     type Output = [Physics; LANES];
     #[inline(always)]
     fn run(self) -> [Physics; LANES] {
-        let Some(models) = FlightModel::gather(self.models) else {
-            return std::array::from_fn(|lane| self.models[lane].physics(self.states[lane], self.controls[lane]));
-        };
-        let physics = models.physics(&State::gather(self.states), &Controls::gather(self.controls));
-        std::array::from_fn(|lane| physics.lane(lane))
+        match self.in_lanes() {
+            Some(physics) => std::array::from_fn(|lane| physics.lane(lane)),
+            None => std::array::from_fn(|lane| self.one(lane)),
+        }
     }
 }
 

@@ -19,11 +19,9 @@ use crate::pilot::autopilot::wrap_pi;
 use crate::systems::events::collect_events;
 use crate::systems::*;
 use crate::model::airspeed::SpeedTarget;
-use crate::maths::lanes::{InstructionSet, LANES, run_on};
-use crate::maths::{F64s, Gather};
+use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
 use crate::model::environment::Atmosphere;
-use crate::model::{Controls, FlightModel, Physics, State};
-use crate::maths::lanes::LaneKernel;
+use crate::model::{Controls, FlightModel, Physics, PhysicsLanes, State};
 use crate::step::{FlightStatus, Health};
 
 /// What a watch measures.
@@ -259,64 +257,50 @@ struct Evaluated {
 }
 
 impl Evaluated {
+    /// From G's outputs (in lanes: lane `lane` of each), n for an aircraft of `model`.
+    fn new(model: &FlightModel, lift_n: f64, gravity_mps2: f64, mach: f64, fuel_flow_kgps: f64, atmosphere: Atmosphere) -> Self {
+        Evaluated { load_factor: lift_n / (model.motion.mass_kg * gravity_mps2), mach, fuel_flow_kgps, atmosphere }
+    }
+
     fn of(model: &FlightModel, physics: &Physics) -> Self {
         let outputs = &physics.outputs;
-        Evaluated {
-            load_factor: outputs.aero.lift_n / (model.motion.mass_kg * outputs.environment.gravity_mps2),
-            mach: outputs.mach,
-            fuel_flow_kgps: outputs.propulsion.fuel_flow_total_kgps,
-            atmosphere: outputs.environment.atmosphere,
-        }
+        let environment = &outputs.environment;
+        Self::new(model, outputs.aero.lift_n, environment.gravity_mps2, outputs.mach, outputs.propulsion.fuel_flow_total_kgps, environment.atmosphere)
     }
 }
 
-/// The model evaluations of rows `first..first + LANES` (batch `batch` of the rows), as a
-/// lane kernel that takes only what the trackers read out of the lanes.
+/// The model evaluations of rows `first..first + LANES` (batch `batch` of the rows), with
+/// the constants the step kept for their batch if it did (a dispersed study's samples each
+/// fly their own model).
 fn evaluation_lanes<'a>(rows: &'a SteppedRows<'_>, batch: usize, first: usize) -> EvaluationLanes<'a> {
     let models: [&FlightModel; LANES] = std::array::from_fn(|lane| rows.model(first + lane));
-    EvaluationLanes {
+    EvaluationLanes(PhysicsLanes {
         kept: rows.kept.get(batch).and_then(|slot| slot.kept(models)),
         models,
         states: std::array::from_fn(|lane| rows.state(first + lane)),
         controls: std::array::from_fn(|lane| rows.controls(first + lane)),
-    }
+    })
 }
 
-/// G of [`LANES`] samples in lanes, lane by lane bit-identical to [`FlightModel::physics`]:
-/// with the constants the step kept for their batch (a dispersed study's samples each fly
-/// their own model), else gathered; one by one when their models do not share options.
-struct EvaluationLanes<'a> {
-    kept: Option<&'a FlightModel<F64s>>,
-    models: [&'a FlightModel; LANES],
-    states: [&'a State; LANES],
-    controls: [&'a Controls; LANES],
-}
+/// [`PhysicsLanes`] taking out of the lanes only what the trackers read (copying 16 whole
+/// `Physics` out was a few percent of a study); lane by lane bit-identical to
+/// [`Evaluated::of`] of [`FlightModel::physics`].
+struct EvaluationLanes<'a>(PhysicsLanes<'a>);
 
 impl LaneKernel for EvaluationLanes<'_> {
     type Output = [Evaluated; LANES];
     #[inline(always)]
     fn run(self) -> [Evaluated; LANES] {
-        let gathered;
-        let model = match self.kept {
-            Some(model) => model,
-            None => match FlightModel::gather(self.models) {
-                Some(model) => {
-                    gathered = model;
-                    &gathered
-                }
-                None => {
-                    let one = |lane: usize| Evaluated::of(self.models[lane], &self.models[lane].physics(self.states[lane], self.controls[lane]));
-                    return std::array::from_fn(one);
-                }
-            },
+        let lanes = &self.0;
+        let Some(physics) = lanes.in_lanes() else {
+            return std::array::from_fn(|lane| Evaluated::of(lanes.models[lane], &lanes.one(lane)));
         };
-        let physics = model.physics(&State::gather(self.states), &<Controls<F64s> as Gather>::gather(self.controls));
         let outputs = &physics.outputs;
-        std::array::from_fn(|lane| Evaluated {
-            load_factor: outputs.aero.lift_n.lane(lane) / (self.models[lane].motion.mass_kg * outputs.environment.gravity_mps2.lane(lane)),
-            mach: outputs.mach.lane(lane),
-            fuel_flow_kgps: outputs.propulsion.fuel_flow_total_kgps.lane(lane),
-            atmosphere: outputs.environment.atmosphere.lane(lane),
+        let environment = &outputs.environment;
+        std::array::from_fn(|lane| {
+            let (lift_n, gravity_mps2) = (outputs.aero.lift_n.lane(lane), environment.gravity_mps2.lane(lane));
+            let (mach, fuel_flow_kgps) = (outputs.mach.lane(lane), outputs.propulsion.fuel_flow_total_kgps.lane(lane));
+            Evaluated::new(lanes.models[lane], lift_n, gravity_mps2, mach, fuel_flow_kgps, environment.atmosphere.lane(lane))
         })
     }
 }

@@ -265,6 +265,7 @@ fn model_evaluation_lanes_give_the_scalar_bits() {
                 models: [&model; LANES],
                 states: std::array::from_fn(|lane| &batch[lane].0),
                 controls: std::array::from_fn(|lane| &batch[lane].1),
+                kept: None,
             });
             for (lane, (x, u, _)) in batch.iter().enumerate() {
                 // Debug prints every f64 exactly (shortest round trip), NaN and −0 included.
