@@ -415,6 +415,7 @@ fn _testing_panic(py: Python<'_>, message: String, detached: bool) -> PyResult<(
 #[pymodule]
 fn _skyfleet(module: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = module.py();
+    skyfleet::maths::lanes::InstructionSet::check_environment().map_err(SkyfleetError::new_err)?;
     module.add("SkyfleetError", py.get_type::<SkyfleetError>())?;
     module.add("STATE_NAMES", STATE_FIELDS.to_vec())?;
     module.add("CONTROL_NAMES", CONTROL_FIELDS.to_vec())?;

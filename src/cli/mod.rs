@@ -94,6 +94,10 @@ enum Command {
 /// Runs the command line; returns the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
+    if let Err(message) = crate::maths::lanes::InstructionSet::check_environment() {
+        eprintln!("error: {message}");
+        return EXIT_INPUT_ERROR;
+    }
     let result = match cli.command {
         Command::Init(args) => init::run(&args),
         Command::Run(args) => run::run(&args),

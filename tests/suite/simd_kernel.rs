@@ -195,7 +195,34 @@ fn environment_variable_choice_never_exceeds_the_cpu() {
     assert_eq!(InstructionSet::chosen(Some("baseline")), InstructionSet::Baseline);
 }
 
-/// With no request (or an unknown one), the kernel runs on the widest set the CPU has: with
+/// A `SKYFLEET_SIMD` the program does not know is a one-line input error naming the
+/// variable, the value and the allowed ones, before any work; a known one picks the set the
+/// run reports (a typo such as `avx-512` used to fly the default set without a word).
+#[test]
+fn an_unknown_simd_request_is_refused_and_a_known_one_is_reported() {
+    let bench = |value: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_skyfleet"))
+            .env("SKYFLEET_SIMD", value)
+            .args(["bench", "--aircraft", "32", "--steps", "4", "--no-baseline", "--json"])
+            .output()
+            .expect("skyfleet runs")
+    };
+    for typo in ["avx-512", "AVX2", ""] {
+        let output = bench(typo);
+        crate::common::assert_input_error(&output, &["SKYFLEET_SIMD", &format!("'{typo}'"), "baseline, avx2 or avx512"]);
+        assert!(output.stdout.is_empty(), "{typo:?}: nothing run");
+    }
+    let baseline = bench("baseline");
+    assert!(baseline.status.success(), "{}", String::from_utf8_lossy(&baseline.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&baseline.stdout).expect("JSON");
+    assert_eq!(report["instruction_set"], "baseline");
+    assert_eq!(InstructionSet::requested(Some("avx2")), Ok(Some(InstructionSet::Avx2)));
+    assert_eq!(InstructionSet::requested(None), Ok(None));
+    assert!(InstructionSet::requested(Some("sse")).is_err());
+}
+
+/// With no request (or an unknown one, which the CLI and the Python module refuse before
+/// calling it), the kernel runs on the widest set the CPU has: with
 /// the whole derivative in lanes, AVX-512 (half the registers per batch) measured faster
 /// than AVX2 (README, "Throughput"), so nothing the CPU offers is left unused by default.
 #[test]

@@ -112,14 +112,35 @@ impl InstructionSet {
         *DETECTED.get_or_init(|| Self::chosen(std::env::var("SKYFLEET_SIMD").ok().as_deref()))
     }
 
-    /// The set for a `SKYFLEET_SIMD` value on this CPU.
+    /// The set for a `SKYFLEET_SIMD` value on this CPU (one it does not know asks for
+    /// nothing: the front ends refuse it first, [`Self::check_environment`]).
     pub fn chosen(request: Option<&str>) -> Self {
-        let wanted = match request {
-            Some("baseline") => InstructionSet::Baseline,
-            Some("avx2") => InstructionSet::Avx2,
-            _ => InstructionSet::Avx512,
-        };
+        let wanted = Self::requested(request).ok().flatten().unwrap_or(InstructionSet::Avx512);
         Self::ALL.into_iter().rev().find(|set| *set <= wanted && set.is_available()).unwrap_or(InstructionSet::Baseline)
+    }
+
+    /// The cap a `SKYFLEET_SIMD` value asks for: `None` for no value, an error naming the
+    /// value and the allowed ones for any other than `baseline`, `avx2` or `avx512`.
+    pub fn requested(request: Option<&str>) -> Result<Option<Self>, String> {
+        match request {
+            None => Ok(None),
+            Some(name) => Self::ALL
+                .into_iter()
+                .find(|set| set.name() == name)
+                .map(Some)
+                .ok_or_else(|| format!("SKYFLEET_SIMD='{name}' is not an instruction set: use baseline, avx2 or avx512 (or leave it unset for the widest the CPU has)")),
+        }
+    }
+
+    /// Refuses a `SKYFLEET_SIMD` in the environment that [`Self::requested`] does not know
+    /// (or that is not UTF-8), so that a typo never flies the default set unnoticed. The
+    /// CLI and the Python module call it before any work.
+    pub fn check_environment() -> Result<(), String> {
+        match std::env::var("SKYFLEET_SIMD") {
+            Err(std::env::VarError::NotPresent) => Ok(()),
+            Err(std::env::VarError::NotUnicode(value)) => Self::requested(Some(&value.to_string_lossy())).map(drop),
+            Ok(value) => Self::requested(Some(&value)).map(drop),
+        }
     }
 
     /// Every set the kernel is compiled for, narrowest first.
