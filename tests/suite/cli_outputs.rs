@@ -10,7 +10,7 @@ use common::{assert_input_error, skyfleet};
 
 /// A folder holding a copy of the quickstart scene and its aircraft files.
 fn scene_copy(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("skyfleet-outputs-{}-{name}", std::process::id()));
+    let dir = common::test_temp(&format!("outputs-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("aircraft")).unwrap();
     std::fs::copy("scenes/quickstart.toml", dir.join("quickstart.toml")).unwrap();
@@ -115,4 +115,30 @@ fn inspect_and_recover_refuse_a_file_that_is_not_mcap() {
     let recovered = skyfleet(&["recover".as_ref(), scene.as_os_str(), "--output".as_ref(), target.as_os_str()]);
     assert_input_error(&recovered, &["quickstart.toml", "not an MCAP file"]);
     assert!(!target.exists() && !dir.join("recovered.mcap.part").exists(), "recover wrote a file from nothing");
+}
+
+/// The suite's scratch folders of a test run that has ended are removed by the next run
+/// (they had piled up, some 130 folders per run); a running process's stay.
+#[test]
+fn scratch_folders_of_ended_runs_are_removed_and_running_ones_kept() {
+    let mut child = std::process::Command::new("true").spawn().expect("true runs");
+    let ended_pid = child.id();
+    child.wait().expect("true ends");
+    let temp = std::env::temp_dir();
+    let ended = temp.join(format!("skyfleet-test-{ended_pid}-probe"));
+    let running = temp.join(format!("skyfleet-test-{}-probe", std::process::id()));
+    let other = temp.join(format!("skyfleet-tested-{ended_pid}-probe"));
+    for dir in [&ended, &running, &other] {
+        std::fs::create_dir_all(dir.join("inner")).unwrap();
+        std::fs::write(dir.join("inner/file"), b"x").unwrap();
+    }
+    common::remove_ended_runs();
+    let (ended_left, running_left, other_left) = (ended.exists(), running.exists(), other.exists());
+    let _ = std::fs::remove_dir_all(&running);
+    let _ = std::fs::remove_dir_all(&other);
+    if std::path::Path::new("/proc/self").exists() {
+        assert!(!ended_left, "{} of an ended process is removed", ended.display());
+    }
+    assert!(running_left, "this process's folder stays");
+    assert!(other_left, "a folder not named skyfleet-test-PID- is not touched");
 }

@@ -22,7 +22,7 @@ use common::{assert_every_reader_accepts, assert_typescript_reader_accepts, tran
 use skyfleet::trim::closed_form_level_trim;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("skyfleet-mcap-tests-{}", std::process::id()));
+    let dir = common::test_temp("mcap-tests");
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir.join(name)
 }

@@ -110,7 +110,7 @@ fn fly(study: &Study, threads: usize, shard: Shard) -> StudyResults {
 }
 
 fn folder(name: &str) -> PathBuf {
-    let path = std::env::temp_dir().join(format!("skyfleet-mc-test-{}-{name}", std::process::id()));
+    let path = crate::common::test_temp(&format!("mc-test-{name}"));
     let _ = std::fs::remove_dir_all(&path);
     path
 }

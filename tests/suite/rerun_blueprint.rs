@@ -141,7 +141,7 @@ fn the_footer_indexes_every_chunk() {
 
 #[test]
 fn write_blueprint_writes_the_encoded_bytes_deterministically() {
-    let dir = std::env::temp_dir().join(format!("skyfleet-rbl-{}", std::process::id()));
+    let dir = crate::common::test_temp("rbl");
     std::fs::create_dir_all(&dir).unwrap();
     let mcap = dir.join("quick.start.mcap");
     let rbl = blueprint::blueprint_path_for(&mcap);

@@ -22,7 +22,7 @@ fn scene(name: &str) -> String {
 
 /// A fresh, absent folder for one test.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("skyfleet-slurm-{}-{name}", std::process::id()));
+    let dir = crate::common::test_temp(&format!("slurm-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }

@@ -44,10 +44,40 @@ pub fn skyfleet_ok<S: AsRef<OsStr>>(args: &[S]) -> String {
 
 /// A fresh, empty folder under the system's temporary folder, unique to this test process.
 pub fn out_dir(prefix: &str, name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("skyfleet-{prefix}-{}-{name}", std::process::id()));
+    let dir = test_temp(&format!("{prefix}-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
+}
+
+/// `skyfleet-test-PID-NAME` under the system's temporary folder (neither made nor removed).
+/// Every test's scratch files live under such a name: this run's stay for a look after a
+/// failure, and the first call removes those of earlier runs whose process has ended, so
+/// that runs do not pile up (they had left some 130 folders each).
+pub fn test_temp(name: &str) -> PathBuf {
+    static REAPED: std::sync::Once = std::sync::Once::new();
+    REAPED.call_once(remove_ended_runs);
+    std::env::temp_dir().join(format!("{TEST_TEMP_PREFIX}{}-{name}", std::process::id()))
+}
+
+const TEST_TEMP_PREFIX: &str = "skyfleet-test-";
+
+/// Removes `skyfleet-test-PID-…` of every PID that no longer runs (Linux: `/proc/PID`; on
+/// other systems nothing is removed, as nothing there says which runs have ended).
+pub fn remove_ended_runs() {
+    if !std::path::Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(|name| name.strip_prefix(TEST_TEMP_PREFIX)).and_then(|rest| rest.split('-').next()) else {
+            continue;
+        };
+        if pid.parse::<u32>().is_ok() && !std::path::Path::new("/proc").join(pid).exists() {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
 }
 
 /// A bad-input failure: exit 2 and one line on stderr that mentions every word.
