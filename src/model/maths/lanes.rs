@@ -112,8 +112,9 @@ impl InstructionSet {
         *DETECTED.get_or_init(|| Self::chosen(std::env::var("SKYFLEET_SIMD").ok().as_deref()))
     }
 
-    /// The set for a `SKYFLEET_SIMD` value on this CPU (one it does not know asks for
-    /// nothing: the front ends refuse it first, [`Self::check_environment`]).
+    /// The set for a `SKYFLEET_SIMD` value on this CPU. A value [`Self::requested`] does not
+    /// know counts as none (the widest set); the CLI and the Python module refuse it before
+    /// this is called ([`Self::check_environment`]).
     pub fn chosen(request: Option<&str>) -> Self {
         let wanted = Self::requested(request).ok().flatten().unwrap_or(InstructionSet::Avx512);
         Self::ALL.into_iter().rev().find(|set| *set <= wanted && set.is_available()).unwrap_or(InstructionSet::Baseline)
