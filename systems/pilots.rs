@@ -156,8 +156,8 @@ impl LaneKernel for PilotBatch<'_> {
         let PilotBatch { time_s, dt_s, mut batch } = self;
         let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
         let altitudes = AltitudeTerms::for_lanes(&states.map(|state| state.altitude_m));
-        let models = batch.each_ref().map(|lane| lane.model);
-        let commands = pilot::command_lanes(time_s, dt_s, batch.each_mut().map(|lane| lane.pilot.as_mut()), &models, &states, &altitudes);
+        let environments = batch.each_ref().map(|lane| &lane.model.environment);
+        let commands = pilot::command_lanes(time_s, dt_s, batch.each_mut().map(|lane| lane.pilot.as_mut()), &environments, &states, &altitudes);
         for (lane, command) in batch.iter_mut().zip(commands) {
             if let Some(controls) = command {
                 *lane.controls = controls;

@@ -10,7 +10,7 @@ use crate::pilot::{self, Pilot};
 use crate::integrator::{self, Integrator};
 use crate::maths::{F64s, Gather, Real};
 use crate::maths::lanes::{InstructionSet, LANES, LaneKernel, run_on};
-use crate::environment::{self, AltitudeTerms, MAX_GEOPOTENTIAL_M};
+use crate::environment::{self, AltitudeTerms, EnvironmentOptions, MAX_GEOPOTENTIAL_M};
 use crate::propulsion::IDLE_SPEED;
 use crate::validity::{self, DomainExit, MAX_ALPHA_RAD};
 use crate::{Controls, FlightModel, PreparedControls, State, StateTerms};
@@ -298,7 +298,7 @@ fn one_by_one(integrator: Integrator, dt_s: f64, time_s: f64, lanes: &mut [Lane<
 fn advance_batch(model: &FlightModel<F64s>, integrator: Integrator, dt_s: f64, time_s: f64, batch: &mut [Lane<'_>; LANES], real: usize) -> usize {
     let states = State::gather(std::array::from_fn(|lane| &*batch[lane].state));
     let first_stage = StateTerms::new(&states);
-    fly_pilots(time_s, dt_s, batch, &first_stage.altitude);
+    fly_pilots(time_s, dt_s, batch, &model.environment, &first_stage.altitude);
     let prepared = model.prepare(&Controls::gather(std::array::from_fn(|lane| &*batch[lane].controls)));
     let mut rates = BatchRates { model, prepared: &prepared, first_stage: Some(first_stage) };
     let next = integrator::step_generic(integrator, &states, dt_s, &mut rates);
@@ -332,17 +332,19 @@ pub fn quiet<R: Real>(next: &State<R>) -> R::Mask {
 }
 
 /// The batch's pilots set u_k from x_k, reading the air from the first stage's terms (the
-/// environment block's atmosphere, as [`advance_lane`] computes it).
+/// environment block's atmosphere, as [`advance_lane`] computes it) under the batch's
+/// environment options, which its aircraft share ([`FlightModel::gather`]): a dispersed
+/// study's batch would otherwise read 16 models' options, one cache line each, at every step.
 #[inline(always)]
-fn fly_pilots(time_s: f64, dt_s: f64, batch: &mut [Lane<'_>; LANES], altitude: &AltitudeTerms<F64s>) {
+fn fly_pilots(time_s: f64, dt_s: f64, batch: &mut [Lane<'_>; LANES], environment: &EnvironmentOptions, altitude: &AltitudeTerms<F64s>) {
     if batch.iter().all(|lane| lane.pilot.is_none()) {
         return;
     }
-    let models: [&FlightModel; LANES] = std::array::from_fn(|lane| batch[lane].model);
+    let environments = [environment; LANES];
     let states: [State; LANES] = std::array::from_fn(|lane| *batch[lane].state);
     let altitudes = std::array::from_fn(|lane| altitude.lane(lane));
     let pilots = batch.each_mut().map(|lane| lane.pilot.as_mut());
-    let commands = pilot::command_lanes(time_s, dt_s, pilots, &models, &states, &altitudes);
+    let commands = pilot::command_lanes(time_s, dt_s, pilots, &environments, &states, &altitudes);
     for (lane, command) in batch.iter_mut().zip(commands) {
         if let Some(controls) = command {
             *lane.controls = controls;

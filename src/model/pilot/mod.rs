@@ -12,7 +12,7 @@ pub use autopilot::{Autopilot, AutopilotMemory, AutopilotTargets, ControlScaling
 pub use signal::{ControlChannel, Shape, Signal};
 
 use crate::maths::lanes::LANES;
-use crate::environment::{self, AltitudeTerms, Atmosphere};
+use crate::environment::{self, AltitudeTerms, Atmosphere, EnvironmentOptions};
 use crate::{Controls, FlightModel, State};
 
 /// Everything that drives one aircraft's controls: the initial (usually trim) u, scheduled
@@ -79,8 +79,10 @@ impl Pilot<'_> {
 }
 
 /// [`Pilot::command`] of [`LANES`] aircraft at once, for the lanes that have a pilot (the
-/// others are `None`), from their altitudes' terms (computed in lanes by the caller): the
-/// airspeed targets' conversions run in vector lanes
+/// others are `None`), from their altitudes' terms (computed in lanes by the caller) and
+/// their models' environment options (`model.environment`; a batch that shares them passes
+/// one reference 16 times instead of reading 16 models): the airspeed targets' conversions
+/// run in vector lanes
 /// ([`crate::airspeed::true_airspeeds_lanes`]), then each autopilot's loops. Lane by
 /// lane the bits of [`Pilot::command`].
 #[inline(always)]
@@ -88,12 +90,12 @@ pub fn command_lanes(
     time_s: f64,
     dt_s: f64,
     mut pilots: [Option<&mut Pilot<'_>>; LANES],
-    models: &[&FlightModel; LANES],
+    environments: &[&EnvironmentOptions; LANES],
     states: &[State; LANES],
     altitudes: &[AltitudeTerms; LANES],
 ) -> [Option<Controls>; LANES] {
     let atmospheres: [Atmosphere; LANES] = std::array::from_fn(|lane| {
-        environment::evaluate_with(states[lane].altitude_m, &altitudes[lane], &models[lane].environment).atmosphere
+        environment::evaluate_with(states[lane].altitude_m, &altitudes[lane], environments[lane]).atmosphere
     });
     let mut targets = [AutopilotTargets::default(); LANES];
     let mut speed_targets = [None; LANES];
