@@ -11,18 +11,15 @@ use crate::maths::F64s;
 /// models (a fleet of one aircraft type gathers them once per run of rows).
 #[derive(Default)]
 pub struct BatchModels {
-    last: Option<([*const FlightModel; LANES], FlightModel<F64s>)>,
+    last: Option<KeptBatch>,
 }
 
 impl BatchModels {
     /// The batch's models in lanes, or `None` when they do not share their options.
     #[inline(always)]
     pub fn of(&mut self, models: [&FlightModel; LANES]) -> Option<&FlightModel<F64s>> {
-        let identities: [*const FlightModel; LANES] = models.map(std::ptr::from_ref);
-        if !matches!(&self.last, Some((last, _)) if *last == identities) {
-            self.last = FlightModel::gather(models).map(|model| (identities, model));
-        }
-        self.last.as_ref().map(|(_, model)| model)
+        let identities = identities(models);
+        self.last.get_or_insert_with(|| KeptBatch::gathered(identities, models)).refreshed(identities, models)
     }
 
     /// [`Self::of`], keeping the constants of a batch that mixes models in `slot` from one
@@ -53,11 +50,29 @@ fn identities(models: [&FlightModel; LANES]) -> [usize; LANES] {
     models.map(|model| std::ptr::from_ref(model) as usize)
 }
 
-/// A slot's batch: its models' addresses and their constants in lanes (`None`: the models
-/// do not share their options, the batch flies one by one).
+/// A batch's models' addresses and their constants in lanes (`None`: the models do not
+/// share their options, the batch flies one by one): what [`BatchModels`] holds for the
+/// last batch and a [`LaneSlot`] for its batch across ticks.
 struct KeptBatch {
     identities: [usize; LANES],
     model: Option<FlightModel<F64s>>,
+}
+
+impl KeptBatch {
+    #[inline(always)]
+    fn gathered(identities: [usize; LANES], models: [&FlightModel; LANES]) -> Self {
+        KeptBatch { identities, model: FlightModel::gather(models) }
+    }
+
+    /// The constants for `models`: these, unless they were gathered from other models
+    /// (lane by lane), in which case they are gathered again.
+    #[inline(always)]
+    fn refreshed(&mut self, identities: [usize; LANES], models: [&FlightModel; LANES]) -> Option<&FlightModel<F64s>> {
+        if self.identities != identities {
+            *self = KeptBatch::gathered(identities, models);
+        }
+        self.model.as_ref()
+    }
 }
 
 impl LaneSlot {
@@ -70,12 +85,7 @@ impl LaneSlot {
 
     #[inline(always)]
     fn of(&mut self, identities: [usize; LANES], models: [&FlightModel; LANES]) -> Option<&FlightModel<F64s>> {
-        match &mut self.0 {
-            Some(kept) if kept.identities == identities => {}
-            Some(kept) => **kept = KeptBatch { identities, model: FlightModel::gather(models) },
-            None => self.0 = Some(Box::new(KeptBatch { identities, model: FlightModel::gather(models) })),
-        }
-        self.0.as_ref().and_then(|kept| kept.model.as_ref())
+        self.0.get_or_insert_with(|| Box::new(KeptBatch::gathered(identities, models))).refreshed(identities, models)
     }
 }
 
