@@ -201,7 +201,7 @@ fn environment_variable_choice_never_exceeds_the_cpu() {
 #[test]
 fn an_unknown_simd_request_is_refused_and_a_known_one_is_reported() {
     let bench = |value: &str| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_skyfleet"))
+        std::process::Command::new(common::skyfleet_binary())
             .env("SKYFLEET_SIMD", value)
             .args(["bench", "--aircraft", "32", "--steps", "4", "--no-baseline", "--json"])
             .output()
