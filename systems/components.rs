@@ -131,6 +131,8 @@ pub struct SimClock {
     pub integrator: Integrator,
     /// Observation every this many steps (0: never).
     pub observe_every: u64,
+    /// Observation ticks also compute the Aerodynamics block's outputs (`AeroOut`).
+    pub observe_aerodynamics: bool,
 }
 
 impl SimClock {
@@ -142,6 +144,11 @@ impl SimClock {
     /// True on the ticks whose starting instant is observed (outputs computed and recorded).
     pub fn is_observation_tick(&self) -> bool {
         self.observe_every != 0 && self.step_index % self.observe_every == 0
+    }
+
+    /// True on observation ticks of a fleet that observes the Aerodynamics block.
+    pub fn is_aerodynamics_observation_tick(&self) -> bool {
+        self.observe_aerodynamics && self.is_observation_tick()
     }
 }
 

@@ -25,6 +25,10 @@ pub struct FleetConfig {
     pub threads: usize,
     /// Observe the outputs every this many steps (0: never).
     pub observe_every: u64,
+    /// Observation also computes the Aerodynamics block's outputs (true by default). A
+    /// recorder, whose topics read the environment and propulsion outputs only, turns it
+    /// off: its aircraft then carry no `AeroOut` and [`Observation::aero`] is `None`.
+    pub observe_aerodynamics: bool,
     /// Fewest aircraft in a table for which stepping goes parallel (128 by default: a
     /// 200-sample study already spreads over the workers, in tasks of whole lane batches).
     pub parallel_threshold: usize,
@@ -39,6 +43,7 @@ impl Default for FleetConfig {
             integrator: Integrator::Rk4,
             threads: 1,
             observe_every: 0,
+            observe_aerodynamics: true,
             parallel_threshold: 128,
             chunk_size: 512,
         }
@@ -88,7 +93,8 @@ pub struct Observation {
     pub health: Health,
     pub environment: EnvironmentOut,
     pub propulsion: PropulsionOut,
-    pub aero: AeroOut,
+    /// `None` for a fleet that does not observe the Aerodynamics block.
+    pub aero: Option<AeroOut>,
 }
 
 impl Fleet {
@@ -112,6 +118,7 @@ impl Fleet {
             dt_s: config.dt_s,
             integrator: config.integrator,
             observe_every: config.observe_every,
+            observe_aerodynamics: config.observe_aerodynamics,
         });
         let workers = worker_pool(&config)?;
         let pool = workers.pool.clone();
@@ -151,7 +158,8 @@ impl Fleet {
     /// reads costs no memory.
     pub fn spawn_planned(&mut self, aircraft: impl IntoIterator<Item = (ModelRef, State, Controls, Option<u32>)>) -> Vec<AircraftId> {
         let first = self.next_id;
-        let observed = self.world.resource::<SimClock>().observe_every != 0;
+        let clock = *self.world.resource::<SimClock>();
+        let observed = (clock.observe_every != 0).then_some(clock.observe_aerodynamics);
         let mut rows: Vec<_> = aircraft.into_iter().collect();
         let count = rows.len() as u32;
         let (planned, held): (Vec<_>, Vec<_>) =
@@ -159,11 +167,15 @@ impl Fleet {
         let hot = |(id, (model, state, controls, _)): (u32, (ModelRef, State, Controls, Option<u32>))| hot_bundle(id, model, state, controls);
         let pilot = |plan: Option<u32>| Piloting { plan: plan.unwrap_or_default(), ..Piloting::default() };
         match observed {
-            true => {
+            Some(true) => {
+                self.world.spawn_batch(held.into_iter().map(|row| (hot(row), output_bundle(), AeroOut::default())));
+                self.world.spawn_batch(planned.into_iter().map(|row| (pilot(row.1.3), hot(row), output_bundle(), AeroOut::default())));
+            }
+            Some(false) => {
                 self.world.spawn_batch(held.into_iter().map(|row| (hot(row), output_bundle())));
                 self.world.spawn_batch(planned.into_iter().map(|row| (pilot(row.1.3), hot(row), output_bundle())));
             }
-            false => {
+            None => {
                 self.world.spawn_batch(held.into_iter().map(hot));
                 self.world.spawn_batch(planned.into_iter().map(|row| (pilot(row.1.3), hot(row))));
             }
@@ -242,7 +254,7 @@ impl Fleet {
     /// Every aircraft's outputs at the last observation tick, in id order.
     pub fn observations(&mut self) -> Vec<Observation> {
         let mut query =
-            self.world.query::<(&Aircraft, &MotionOutputs, &ControlInputs, &Status, &EnvironmentOut, &PropulsionOut, &AeroOut)>();
+            self.world.query::<(&Aircraft, &MotionOutputs, &ControlInputs, &Status, &EnvironmentOut, &PropulsionOut, Option<&AeroOut>)>();
         let mut rows: Vec<Observation> = query
             .iter(&self.world)
             .map(|(aircraft, motion, controls, status, environment, propulsion, aero)| Observation {
@@ -252,7 +264,7 @@ impl Fleet {
                 health: status.health,
                 environment: *environment,
                 propulsion: *propulsion,
-                aero: *aero,
+                aero: aero.copied(),
             })
             .collect();
         rows.sort_by_key(|row| row.aircraft);
@@ -303,8 +315,9 @@ fn hot_bundle(id: u32, model: ModelRef, state: State, controls: Controls) -> (Ai
     (Aircraft { id: AircraftId(id), model }, FlightState(state), ControlInputs(controls), Status::default())
 }
 
-/// The block output components, filled on the first observation tick.
-fn output_bundle() -> (MotionOutputs, EnvironmentOut, PropulsionOut, AeroOut) {
+/// The block output components but `AeroOut` (see [`FleetConfig::observe_aerodynamics`]),
+/// filled on the first observation tick.
+fn output_bundle() -> (MotionOutputs, EnvironmentOut, PropulsionOut) {
     let propulsion = skyfleet_model::propulsion::PropulsionOutputs { thrust_total_n: 0.0, fuel_flow_total_kgps: 0.0 };
-    (MotionOutputs::default(), EnvironmentOut::default(), PropulsionOut(propulsion), AeroOut::default())
+    (MotionOutputs::default(), EnvironmentOut::default(), PropulsionOut(propulsion))
 }

@@ -65,7 +65,8 @@ pub enum FlightSet {
 pub enum ObserveSet {
     /// Flight Environment block and air data: writes `EnvironmentOut`.
     Environment,
-    /// Aerodynamics block: reads `EnvironmentOut`, `ControlInputs`; writes `AeroOut`.
+    /// Aerodynamics block: reads `EnvironmentOut`, `ControlInputs`; writes `AeroOut` (unless
+    /// the fleet does not observe it: `FleetConfig::observe_aerodynamics`).
     Aerodynamics,
     /// Propulsion block: reads `EnvironmentOut`; writes `PropulsionOut`.
     Propulsion,
@@ -76,6 +77,11 @@ pub enum ObserveSet {
 /// Run condition: the tick's starting instant is observed.
 pub fn observation_tick(clock: Res<SimClock>) -> bool {
     clock.is_observation_tick()
+}
+
+/// Run condition: the tick's starting instant is observed, the Aerodynamics block with it.
+pub fn aerodynamics_observation_tick(clock: Res<SimClock>) -> bool {
+    clock.is_aerodynamics_observation_tick()
 }
 
 /// Advances the clock by one step; the last system of every tick.
@@ -98,7 +104,7 @@ pub fn build_schedule<F: StepFollower>() -> Schedule {
     );
     schedule.add_systems(pilots::apply_control_plans.in_set(FlightSet::Pilots).run_if(pilots::pilots_fly_in_controls));
     schedule.add_systems(observe::observe_environment.in_set(ObserveSet::Environment));
-    schedule.add_systems(observe::observe_aerodynamics.in_set(ObserveSet::Aerodynamics));
+    schedule.add_systems(observe::observe_aerodynamics.in_set(ObserveSet::Aerodynamics).run_if(aerodynamics_observation_tick));
     schedule.add_systems(observe::observe_propulsion.in_set(ObserveSet::Propulsion));
     schedule.add_systems(observe::observe_motion.in_set(ObserveSet::Motion));
     schedule.add_systems(step_pass::integrate_fleet::<F>.in_set(FlightSet::Step));

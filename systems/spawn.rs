@@ -69,9 +69,16 @@ pub fn fleet_config(scene: &Scene, observe_every: u64) -> FleetConfig {
     FleetConfig { dt_s: simulation.dt_s, integrator: simulation.integrator, threads: simulation.threads, observe_every, ..FleetConfig::default() }
 }
 
-/// The scene's fleet in the engine: [`fleet_config`], then [`spawn_groups`].
-pub fn scene_fleet(scene: &Scene, groups: &[GroupSetup], observe_every: u64) -> Result<Fleet, FleetError> {
-    let mut fleet = Fleet::new(fleet_config(scene, observe_every))?;
+/// [`fleet_config`] for a fleet observed for a recording: every `observe_every` steps, the
+/// Aerodynamics block left out (the recorded topics do not read it).
+pub fn recorded_fleet_config(scene: &Scene, observe_every: u64) -> FleetConfig {
+    FleetConfig { observe_aerodynamics: false, ..fleet_config(scene, observe_every) }
+}
+
+/// The scene's fleet in the engine with `config` (from [`fleet_config`] or
+/// [`recorded_fleet_config`]), then [`spawn_groups`].
+pub fn scene_fleet(config: FleetConfig, groups: &[GroupSetup]) -> Result<Fleet, FleetError> {
+    let mut fleet = Fleet::new(config)?;
     spawn_groups(&mut fleet, groups);
     Ok(fleet)
 }

@@ -34,7 +34,7 @@ pub fn scene_recording(scene: &Scene, path: PathBuf) -> Result<RecordingConfig, 
 }
 
 /// The fleet of the scene (`systems::spawn::scene_fleet`), observing as often as the
-/// recording needs (not at all without one); errors are one line.
+/// recording needs and only what it reads (not at all without one); errors are one line.
 pub fn scene_fleet(scene: &Scene, groups: &[GroupSetup], recording: Option<&RecordingConfig>) -> Result<Fleet, String> {
     let simulation = &scene.file.simulation;
     let observe_every = match recording {
@@ -43,5 +43,5 @@ pub fn scene_fleet(scene: &Scene, groups: &[GroupSetup], recording: Option<&Reco
             .observe_every(),
         None => 0,
     };
-    spawn::scene_fleet(scene, groups, observe_every).map_err(|e| e.to_string())
+    spawn::scene_fleet(spawn::recorded_fleet_config(scene, observe_every), groups).map_err(|e| e.to_string())
 }

@@ -313,7 +313,7 @@ fn trackers_followed_in_lanes_end_with_the_bits_of_one_by_one_updates() {
     let mut one_by_one: Vec<_> = fleet.iter().map(|(x, u, _)| OutcomeTracker::new(&model, x, u, watches())).collect();
     let mut followed = one_by_one.clone();
     let aircraft: Vec<_> = (0..fleet.len() as u32).map(|id| Aircraft { id: AircraftId(id), model: ModelRef(0) }).collect();
-    let mut clock = SimClock { step_index: 0, dt_s: 0.01, integrator: Integrator::Rk4, observe_every: 0 };
+    let mut clock = SimClock { step_index: 0, dt_s: 0.01, integrator: Integrator::Rk4, observe_every: 0, observe_aerodynamics: false };
     for step_index in 0..300 {
         clock.step_index = step_index;
         for (x, u, h) in fleet.iter_mut() {
@@ -361,7 +361,7 @@ fn trackers_on_the_steps_kept_constants_end_with_one_by_one_bits() {
     let mut followed = one_by_one.clone();
     let aircraft: Vec<_> = (0..fleet.len() as u32).map(|id| Aircraft { id: AircraftId(id), model: ModelRef(id) }).collect();
     let mut slots: Vec<step::LaneSlot> = (0..fleet.len().div_ceil(16)).map(|_| step::LaneSlot::default()).collect();
-    let mut clock = SimClock { step_index: 0, dt_s: 0.01, integrator: Integrator::Rk4, observe_every: 0 };
+    let mut clock = SimClock { step_index: 0, dt_s: 0.01, integrator: Integrator::Rk4, observe_every: 0, observe_aerodynamics: false };
     let set = InstructionSet::detected();
     for step_index in 0..300 {
         clock.step_index = step_index;
@@ -387,7 +387,7 @@ fn trackers_on_the_steps_kept_constants_end_with_one_by_one_bits() {
 /// Every field of an observation's block outputs, as bits.
 fn output_bits(observation: &skyfleet::systems::Observation) -> Vec<u64> {
     let e = &observation.environment;
-    let a = &observation.aero;
+    let a = observation.aero.unwrap_or_default();
     let p = &observation.propulsion.0;
     [
         e.geopotential_altitude_m,
@@ -424,19 +424,31 @@ fn observations_in_lanes_on_the_pool_give_every_aircraft_its_bridges_bits() {
     let mut aircraft = fleet(&models[0]);
     aircraft.extend(fleet(&models[0]));
     let config = FleetConfig { threads: 2, observe_every: 1, parallel_threshold: 16, chunk_size: 20, ..FleetConfig::default() };
-    let mut engine = Fleet::new(config).unwrap();
-    let refs: Vec<_> = models.iter().map(|model| engine.add_model(model.clone())).collect();
     let kinds: Vec<usize> = (0..aircraft.len()).map(|index| if index < 24 { 0 } else { [0, 1, 0, 2, 3, 1][index % 6] }).collect();
-    engine.spawn(aircraft.iter().zip(&kinds).map(|((x, u, _), kind)| (refs[*kind], *x, *u)));
+    let engine_with = |config: FleetConfig| {
+        let mut engine = Fleet::new(config).unwrap();
+        let refs: Vec<_> = models.iter().map(|model| engine.add_model(model.clone())).collect();
+        engine.spawn(aircraft.iter().zip(&kinds).map(|((x, u, _), kind)| (refs[*kind], *x, *u)));
+        engine
+    };
+    let mut engine = engine_with(config);
+    // A recorder's fleet: the same outputs but the aerodynamics, which it does not observe.
+    let mut without_aero = engine_with(FleetConfig { observe_aerodynamics: false, ..config });
     for _ in 0..3 {
         engine.step();
+        without_aero.step();
         let observations = engine.observations();
+        let partial = without_aero.observations();
+        assert!(observations.iter().all(|observation| observation.aero.is_some()));
+        assert!(partial.iter().all(|observation| observation.aero.is_none()), "AeroOut observed though turned off");
+        let with_aero_left_out: Vec<_> = observations.iter().map(|o| skyfleet::systems::Observation { aero: None, ..*o }).collect();
+        assert_eq!(partial.iter().map(output_bits).collect::<Vec<_>>(), with_aero_left_out.iter().map(output_bits).collect::<Vec<_>>());
         assert_eq!(observations.len(), aircraft.len());
         for (observation, kind) in observations.iter().zip(&kinds) {
             let bridges = block_outputs(&models[*kind], &observation.state, &observation.controls);
             let expected = skyfleet::systems::Observation {
                 environment: bridges.environment,
-                aero: bridges.aero,
+                aero: Some(bridges.aero),
                 propulsion: PropulsionOut(bridges.propulsion.0),
                 ..*observation
             };
