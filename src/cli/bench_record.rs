@@ -74,10 +74,15 @@ pub struct BenchRun<'a> {
 }
 
 /// Alternates unrecorded and recorded runs of `steps` steps (after a warm-up of 5 %), the
-/// recorded span including `finish`; returns the medians.
+/// recorded span including `finish`; returns the medians. Each repeat first deletes the
+/// file the repeat before it wrote, untimed: replacing it would otherwise put freeing that
+/// file's blocks (about 9 ms for 30 MB here) into the next recording's finish.
 pub fn time_recorded(run: &BenchRun<'_>, path: &Path) -> Result<RecordedTiming, CliError> {
-    let (mut unrecorded, mut recorded, mut writer_cpu_s, mut summary) = (Vec::new(), Vec::new(), Vec::new(), None);
+    let (mut unrecorded, mut recorded, mut writer_cpu_s, mut summary) = (Vec::new(), Vec::new(), Vec::new(), None::<RecordingSummary>);
     for _ in 0..REPEATS {
+        if let Some(written) = &summary {
+            remove_recording(written)?;
+        }
         unrecorded.push(time_one(run, None)?.0);
         let (cost, finished) = time_one(run, Some(path))?;
         recorded.push(cost);
@@ -94,6 +99,14 @@ pub fn time_recorded(run: &BenchRun<'_>, path: &Path) -> Result<RecordedTiming, 
         recorded_process_cpu_s: pick(&recorded, |c| c.process_cpu_s),
         summary,
     })
+}
+
+/// Deletes a recording this benchmark wrote, with the viewer files beside it.
+fn remove_recording(summary: &RecordingSummary) -> Result<(), CliError> {
+    for file in [&summary.path, &summary.layout, &summary.blueprint] {
+        std::fs::remove_file(file).map_err(|e| CliError::io(format!("cannot remove {}: {e}", file.display())))?;
+    }
+    Ok(())
 }
 
 fn median(values: &mut [f64]) -> f64 {
