@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use super::CliError;
-use super::bench_timing::{Flown, Timing, TimingOptions, report, resident_bytes, time_steps};
+use super::bench_timing::{Flown, Timing, TimingOptions, alternate, report, resident_bytes, time_steps};
 use crate::integrator::Integrator;
 use crate::model::airspeed::SpeedSpec;
 use crate::model::{Controls, FlightModel, State};
@@ -65,8 +65,8 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let trim = closed_form_level_trim(&model, 5000.0, SpeedSpec::Mach(0.6))
         .map_err(|e| CliError::input(format!("cannot trim {} at 5000 m, M 0.6: {e}", definition.name)))?;
     let fleet = dispersed_cruise(&trim.state, &trim.controls, args.aircraft);
-    let ecs = time_ecs(args, model, &fleet)?;
-    let plain = (!args.no_baseline).then(|| time_plain(args, model, &fleet));
+    let plain = (!args.no_baseline).then_some(|| time_plain(args, model, &fleet));
+    let (ecs, plain) = alternate(|| time_ecs(args, model, &fleet), plain)?;
     let flown = Flown { scene: None, aircraft: args.aircraft, integrator: args.integrator, dt_s: args.dt };
     report(&args.timing(), &flown, &ecs, plain.as_ref());
     if let Some(path) = &args.record {

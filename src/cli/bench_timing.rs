@@ -4,6 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
+use super::CliError;
 use crate::integrator::Integrator;
 use crate::maths::lanes::InstructionSet;
 
@@ -20,9 +21,62 @@ pub struct TimingOptions {
 }
 
 /// One timed run.
+#[derive(Clone, Copy, Debug)]
 pub struct Timing {
     pub aircraft_steps_per_s: f64,
     pub bytes_per_aircraft: f64,
+}
+
+/// Timed rounds of the engine and of the plain loop, alternating which runs first in each.
+/// The first timed run of a process measured up to a fifth slower than later ones (the
+/// climb fleet, 300 steps, 2 threads: 16.3–18.1 M/s for whichever of the two ran first,
+/// 20.2–21.5 for the other), so one run each, always in the same order, favoured the second.
+pub const ROUNDS: usize = 3;
+
+/// A contender's rounds and what the report gives of them.
+pub struct Rounds {
+    pub rounds: Vec<Timing>,
+    /// The median rate; the bytes per aircraft of the first round: the resident-set growth
+    /// of a fleet built in a fresh process (the plain loop's after the engine's fleet was
+    /// dropped, as when each ran once). Later rounds build into memory the allocator kept
+    /// from earlier fleets, so their growth says nothing.
+    pub reported: Timing,
+}
+
+impl Rounds {
+    fn of(rounds: Vec<Timing>) -> Self {
+        let mut rates: Vec<f64> = rounds.iter().map(|t| t.aircraft_steps_per_s).collect();
+        rates.sort_by(f64::total_cmp);
+        let reported = Timing { aircraft_steps_per_s: rates[rates.len() / 2], bytes_per_aircraft: rounds[0].bytes_per_aircraft };
+        Rounds { rounds, reported }
+    }
+
+    fn rates(&self) -> Vec<f64> {
+        self.rounds.iter().map(|t| t.aircraft_steps_per_s).collect()
+    }
+}
+
+/// [`ROUNDS`] rounds of `engine()` and (if given) `plain()`, each a fresh fleet built,
+/// warmed up and timed by [`time_steps`]; the engine first in even rounds, the plain loop
+/// first in odd ones. One fleet is alive at a time.
+pub fn alternate<E, P>(mut engine: E, mut plain: Option<P>) -> Result<(Rounds, Option<Rounds>), CliError>
+where
+    E: FnMut() -> Result<Timing, CliError>,
+    P: FnMut() -> Timing,
+{
+    let (mut engine_rounds, mut plain_rounds) = (Vec::with_capacity(ROUNDS), Vec::with_capacity(ROUNDS));
+    for round in 0..ROUNDS {
+        let plain_first = round % 2 == 1;
+        if plain_first {
+            plain_rounds.extend(plain.as_mut().map(|plain| plain()));
+        }
+        engine_rounds.push(engine()?);
+        if !plain_first {
+            plain_rounds.extend(plain.as_mut().map(|plain| plain()));
+        }
+    }
+    let plain = (!plain_rounds.is_empty()).then(|| Rounds::of(plain_rounds));
+    Ok((Rounds::of(engine_rounds), plain))
 }
 
 /// Runs a warm-up, then times `run(args.steps)` over `aircraft` aircraft (`run(n)` flies n
@@ -60,8 +114,10 @@ pub struct Flown<'a> {
     pub dt_s: f64,
 }
 
-/// The engine's timing and the plain loop's (if timed), as text or one JSON object.
-pub fn report(args: &TimingOptions, flown: &Flown<'_>, ecs: &Timing, plain: Option<&Timing>) {
+/// The engine's timing and the plain loop's (if timed), medians of their rounds, as text or
+/// one JSON object (with every round's rate).
+pub fn report(args: &TimingOptions, flown: &Flown<'_>, ecs_rounds: &Rounds, plain_rounds: Option<&Rounds>) {
+    let (ecs, plain) = (&ecs_rounds.reported, plain_rounds.map(|rounds| &rounds.reported));
     let ratio = plain.map(|p| ecs.aircraft_steps_per_s / p.aircraft_steps_per_s);
     let integrator = format!("{:?}", flown.integrator).to_lowercase();
     let kernel = InstructionSet::detected().name();
@@ -80,14 +136,21 @@ pub fn report(args: &TimingOptions, flown: &Flown<'_>, ecs: &Timing, plain: Opti
             "plain_aircraft_steps_per_s": plain.map(|p| p.aircraft_steps_per_s),
             "plain_bytes_per_aircraft": plain.map(|p| p.bytes_per_aircraft),
             "ecs_over_plain": ratio,
+            "rounds": ROUNDS,
+            "aircraft_steps_per_s_rounds": ecs_rounds.rates(),
+            "plain_aircraft_steps_per_s_rounds": plain_rounds.map(Rounds::rates),
         });
         println!("{value}");
         return;
     }
     let scene = flown.scene.map(|path| format!("{}: ", path.display())).unwrap_or_default();
     println!(
-        "{scene}{} aircraft × {} steps, {} thread(s), {integrator}, dt {} s, {kernel} kernel",
-        flown.aircraft, args.steps, args.threads, flown.dt_s
+        "{scene}{} aircraft × {} steps, {} thread(s), {integrator}, dt {} s, {kernel} kernel (medians of {ROUNDS} rounds{})",
+        flown.aircraft,
+        args.steps,
+        args.threads,
+        flown.dt_s,
+        if plain.is_some() { ", alternating which runs first" } else { "" }
     );
     print_timing("ECS engine", ecs);
     if let (Some(plain), Some(ratio)) = (plain, ratio) {

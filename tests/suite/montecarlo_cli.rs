@@ -187,6 +187,19 @@ fn the_throughput_yardstick_flies_the_climb_studys_nominal_flight() {
     // as a speed); `--no-baseline` leaves it out.
     let plain = report["plain_aircraft_steps_per_s"].as_f64().expect("a plain-loop rate");
     assert!(plain > 0.0 && (report["ecs_over_plain"].as_f64().unwrap() - rate / plain).abs() < 1e-12, "{report}");
+    // Each is the median of rounds that alternate which of the two runs first (the first
+    // timed run of a process measured up to a fifth slower), each round a fresh fleet.
+    let rounds = |key: &str| -> Vec<f64> {
+        report[key].as_array().unwrap_or_else(|| panic!("{key} in {report}")).iter().map(|v| v.as_f64().unwrap()).collect()
+    };
+    let median = |mut values: Vec<f64>| {
+        values.sort_by(f64::total_cmp);
+        values[values.len() / 2]
+    };
+    assert_eq!(report["rounds"].as_u64(), Some(3), "{report}");
+    let (engine_rounds, plain_rounds) = (rounds("aircraft_steps_per_s_rounds"), rounds("plain_aircraft_steps_per_s_rounds"));
+    assert_eq!((engine_rounds.len(), plain_rounds.len()), (3, 3), "{report}");
+    assert_eq!((median(engine_rounds), median(plain_rounds)), (rate, plain), "{report}");
     let alone = skyfleet_ok(&["bench", "--scene", "scenes/studies/climb_10km_fleet.toml", "--steps", "2", "--no-baseline", "--json"]);
     assert!(serde_json::from_str::<serde_json::Value>(&alone).unwrap()["plain_aircraft_steps_per_s"].is_null(), "{alone}");
     // The scene brings its own aircraft and step: the open-loop bench's options conflict.
