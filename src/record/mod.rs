@@ -2,7 +2,8 @@
 //!
 //! The simulation side ([`recorder`], an engine plugin) copies each logged instant into a recycled
 //! [`Frame`] and hands it over a bounded channel (back-pressure: memory stays bounded) to one
-//! writer thread that encodes, compresses and writes. Log time is the scene's start epoch plus
+//! writer thread that encodes, compresses and writes; the writer is woken only for frames
+//! worth a system call (`handover.rs`). Log time is the scene's start epoch plus
 //! simulated time, so the same run gives the same file.
 //!
 //! Topics (their number does not depend on the fleet size):
@@ -29,6 +30,7 @@
 pub mod blueprint;
 pub mod epoch;
 pub mod geo;
+pub(crate) mod handover;
 pub mod inspect;
 pub mod interrupt;
 pub mod layout;
@@ -54,6 +56,7 @@ pub use writer::WriterTotals;
 
 use crate::systems::{Aircraft, Fleet, SimClock};
 use recorder::{Recorder, RecorderPlugin};
+use handover::FrameSender;
 use writer::ToWriter;
 
 /// Topic, frame and record names of a recording.
@@ -206,7 +209,7 @@ impl RecordingSummary {
 
 /// The running recording: finish it to get a complete file.
 pub struct RecordingHandle {
-    sender: mpsc::SyncSender<ToWriter>,
+    sender: FrameSender,
     thread: Option<JoinHandle<Result<WriterTotals, RecordError>>>,
     part_path: PathBuf,
     path: PathBuf,
@@ -260,12 +263,13 @@ pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingH
     let file = std::fs::File::create(&part).map_err(|e| RecordError::io(format!("cannot create {}", part.display()), e))?;
     let metadata = recording_metadata(config, &clock, recorded_count);
     let writer = writer::open(file, config, origin, metadata)?;
-    let (sender, frames) = mpsc::sync_channel(FRAME_QUEUE);
+    let (make_sender, frames) = handover::frame_queue(FRAME_QUEUE, handover::WRITER_NAP);
     let (recycle, free) = mpsc::sync_channel(FRAME_QUEUE + 2);
     let thread = std::thread::Builder::new()
         .name("skyfleet-recorder".into())
         .spawn(move || writer::run(writer, frames, recycle))
         .map_err(|e| RecordError::io("cannot start the writer thread", e))?;
+    let sender = make_sender(thread.thread().clone());
     let recorder = Recorder::new(plan, sender.clone(), free, watched, event_ids, fleet.len());
     fleet.add_plugin(RecorderPlugin(recorder)).map_err(|e| RecordError::Config(e.to_string()))?;
     let topics = layout::RecordedTopics {
@@ -403,7 +407,7 @@ impl RecordingHandle {
 
     fn join(&mut self) -> Result<WriterTotals, RecordError> {
         // A failed send means the writer already stopped: its result says why.
-        let _ = self.sender.send(ToWriter::Finish);
+        let _ = self.sender.send(ToWriter::Finish, true);
         match self.thread.take() {
             Some(thread) => thread.join().map_err(|_| RecordError::WriterPanicked)?,
             None => Err(RecordError::Config("the recording is already finished".into())),

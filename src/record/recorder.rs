@@ -12,11 +12,12 @@
 
 use std::collections::HashMap;
 use std::sync::Mutex;
-use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
+use std::sync::mpsc::{Receiver, TryRecvError};
 
 use bevy_ecs::prelude::*;
 
 use super::schema::{AircraftState, FleetState};
+use super::handover::FrameSender;
 use super::writer::ToWriter;
 use super::{Frame, RecordingPlan, WatchSample};
 use crate::model::{Controls, FlightModel, State};
@@ -42,7 +43,7 @@ pub struct Watched {
 pub struct Recorder {
     plan: RecordingPlan,
     /// `None` once the writer thread has stopped (finished or failed): nothing more is sent.
-    sender: Option<SyncSender<ToWriter>>,
+    sender: Option<FrameSender>,
     /// Frames the writer has written and sent back (a `Mutex` only to make the resource
     /// `Sync`; always reached through `get_mut`, never locked).
     free: Mutex<Receiver<Box<Frame>>>,
@@ -61,7 +62,7 @@ pub struct Recorder {
 impl Recorder {
     pub(crate) fn new(
         plan: RecordingPlan,
-        sender: SyncSender<ToWriter>,
+        sender: FrameSender,
         free: Receiver<Box<Frame>>,
         watch: Vec<Watched>,
         event_ids: Option<HashMap<u32, u32>>,
@@ -88,14 +89,17 @@ impl Recorder {
         frame
     }
 
-    /// Hands the current frame to the writer (blocking while its queue is full).
+    /// Hands the current frame to the writer (blocking while its queue is full), waking it
+    /// for a fleet snapshot or a flush; watch samples and events wait in the queue for the
+    /// next of those ([`super::handover`]).
     fn send(&mut self) {
         let Some(frame) = self.frame.take() else { return };
         let Some(sender) = &self.sender else {
             self.dropped_frames += 1;
             return;
         };
-        if sender.send(ToWriter::Frame(frame)).is_err() {
+        let wake = frame.has_fleet || frame.flush;
+        if sender.send(ToWriter::Frame(frame), wake).is_err() {
             self.sender = None;
             self.dropped_frames += 1;
         }

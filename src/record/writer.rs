@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
-use std::sync::mpsc::{Receiver, SyncSender};
+use std::sync::mpsc::SyncSender;
 
 use foxglove::Encode;
 use foxglove::messages::{
@@ -15,6 +15,7 @@ use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions};
 
 use super::geo::{GeoOrigin, attitude_enu, velocity_enu_mps};
+use super::handover::FrameReceiver;
 use super::schema::{AircraftState, Event, FleetState, SkyfleetMessage};
 use super::snapshot::{Frame, WatchSample};
 use super::{RecordError, RecordingConfig, topics, wire};
@@ -227,7 +228,7 @@ fn palette_color(slot: usize) -> Color {
 /// each frame back for reuse, then finishes the file. Returns the totals.
 pub(crate) fn run(
     mut writer: RecordWriter,
-    frames: Receiver<ToWriter>,
+    frames: FrameReceiver,
     recycle: SyncSender<Box<Frame>>,
 ) -> Result<WriterTotals, RecordError> {
     for message in frames {
