@@ -54,10 +54,11 @@ pub(crate) fn frame_queue(capacity: usize, nap: Duration) -> (impl FnOnce(Thread
 
 impl FrameSender {
     /// Queues `message` (blocking while the queue is full); wakes the writer if `wake` or the
-    /// queue is filling up. Fails once the writer has stopped.
-    pub(crate) fn send(&self, message: ToWriter, wake: bool) -> Result<(), SendError<ToWriter>> {
+    /// queue is filling up, and says whether it did. Fails once the writer has stopped.
+    pub(crate) fn send(&self, message: ToWriter, wake: bool) -> Result<bool, SendError<ToWriter>> {
         let waiting = self.queued.fetch_add(1, Ordering::AcqRel) + 1;
-        if waiting >= self.wake_at {
+        let filling = waiting >= self.wake_at;
+        if filling {
             self.writer.unpark();
         }
         let sent = match &self.sender {
@@ -70,7 +71,7 @@ impl FrameSender {
         if wake {
             self.writer.unpark();
         }
-        sent
+        sent.map(|()| wake || filling)
     }
 }
 
@@ -132,18 +133,19 @@ mod tests {
     }
 
     #[test]
-    fn a_waking_frame_is_taken_at_once_and_quiet_ones_wait_for_it_in_order() {
+    fn quiet_frames_do_not_wake_the_writer_and_a_waking_frame_brings_them_all_in_order() {
         let (make_sender, receiver) = frame_queue(8, FOREVER);
         let (thread, taken) = writer(receiver);
         let sender = make_sender(thread.thread().clone());
-        sender.send(frame(0), true).unwrap();
-        assert_eq!(taken.recv_timeout(PATIENCE), Ok(Some(0)));
-        sender.send(frame(1), false).unwrap();
-        sender.send(frame(2), false).unwrap();
-        assert!(taken.recv_timeout(Duration::from_millis(200)).is_err(), "a quiet frame woke the writer");
-        sender.send(frame(3), true).unwrap();
-        let rest: Vec<_> = (0..3).map(|_| taken.recv_timeout(PATIENCE)).collect();
-        assert_eq!(rest, vec![Ok(Some(1)), Ok(Some(2)), Ok(Some(3))]);
+        // Fewer than capacity − 2 waiting, however many the writer took before it first
+        // napped: none of these wakes it (whether a woken thread runs at once is the
+        // scheduler's business; what the sender decided is not).
+        for step in 0..5 {
+            assert!(!sender.send(frame(step), false).unwrap(), "quiet frame {step} woke the writer");
+        }
+        assert!(sender.send(frame(5), true).unwrap());
+        let all: Vec<_> = (0..6).map(|_| taken.recv_timeout(PATIENCE)).collect();
+        assert_eq!(all, (0..6).map(|step| Ok(Some(step))).collect::<Vec<_>>());
         drop(sender);
         thread.join().unwrap();
     }
