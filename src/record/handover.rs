@@ -15,7 +15,14 @@ use std::sync::mpsc::{self, Receiver, SendError, SyncSender, TryRecvError};
 use std::thread::Thread;
 use std::time::Duration;
 
-use super::writer::ToWriter;
+use super::snapshot::Frame;
+
+/// What the simulation sends the writer thread.
+pub(crate) enum ToWriter {
+    Frame(Box<Frame>),
+    /// Write nothing more: finish the file.
+    Finish,
+}
 
 /// Longest the writer sleeps with frames possibly waiting (it is woken sooner for fleet
 /// snapshots, flushes and a queue that fills up).
@@ -103,7 +110,6 @@ impl Iterator for FrameReceiver {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::Frame;
 
     /// Longer than any test: a frame the writer takes was taken because it was woken.
     const FOREVER: Duration = Duration::from_secs(3600);

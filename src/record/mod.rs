@@ -56,8 +56,7 @@ pub use writer::WriterTotals;
 
 use crate::systems::{Aircraft, Fleet, SimClock};
 use recorder::{Recorder, RecorderPlugin};
-use handover::FrameSender;
-use writer::ToWriter;
+use handover::{FrameSender, ToWriter};
 
 /// Topic, frame and record names of a recording.
 pub mod topics {

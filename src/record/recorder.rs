@@ -17,8 +17,7 @@ use std::sync::mpsc::{Receiver, TryRecvError};
 use bevy_ecs::prelude::*;
 
 use super::schema::{AircraftState, FleetState};
-use super::handover::FrameSender;
-use super::writer::ToWriter;
+use super::handover::{FrameSender, ToWriter};
 use super::{Frame, RecordingPlan, WatchSample};
 use crate::model::{Controls, FlightModel, State};
 use crate::step::Health;

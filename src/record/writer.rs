@@ -15,7 +15,7 @@ use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions};
 
 use super::geo::{GeoOrigin, attitude_enu, velocity_enu_mps};
-use super::handover::FrameReceiver;
+use super::handover::{FrameReceiver, ToWriter};
 use super::schema::{AircraftState, Event, FleetState, SkyfleetMessage};
 use super::snapshot::{Frame, WatchSample};
 use super::{RecordError, RecordingConfig, topics, wire};
@@ -28,13 +28,6 @@ pub const CHUNK_SIZE_BYTES: u64 = 2 * 1024 * 1024;
 pub const ZSTD_LEVEL: u32 = 1;
 
 pub(crate) type McapFile = mcap::Writer<BufWriter<File>>;
-
-/// What the simulation sends the writer thread.
-pub(crate) enum ToWriter {
-    Frame(Box<Frame>),
-    /// Write nothing more: finish the file.
-    Finish,
-}
 
 /// The three channels of one watched aircraft, with its reused foxglove messages.
 struct WatchChannels {
