@@ -62,21 +62,15 @@ pub fn spawn_groups(builder: &mut impl FleetBuilder, groups: &[GroupSetup]) {
     builder.spawn(aircraft);
 }
 
-/// How a scene's fleet steps: its `[simulation]` section, observing every `observe_every`
-/// steps (0: never).
-pub fn fleet_config(scene: &Scene, observe_every: u64) -> FleetConfig {
+/// How a scene's fleet steps: its `[simulation]` section, observing nothing (a recorder
+/// adds what it reads: `RecordingPlan::observing`).
+pub fn fleet_config(scene: &Scene) -> FleetConfig {
     let simulation = &scene.file.simulation;
-    FleetConfig { dt_s: simulation.dt_s, integrator: simulation.integrator, threads: simulation.threads, observe_every, ..FleetConfig::default() }
+    FleetConfig { dt_s: simulation.dt_s, integrator: simulation.integrator, threads: simulation.threads, ..FleetConfig::default() }
 }
 
-/// [`fleet_config`] for a fleet observed for a recording: every `observe_every` steps, the
-/// Aerodynamics block left out (the recorded topics do not read it).
-pub fn recorded_fleet_config(scene: &Scene, observe_every: u64) -> FleetConfig {
-    FleetConfig { observe_aerodynamics: false, ..fleet_config(scene, observe_every) }
-}
-
-/// The scene's fleet in the engine with `config` (from [`fleet_config`] or
-/// [`recorded_fleet_config`]), then [`spawn_groups`].
+/// The scene's fleet in the engine with `config` (the scene's [`fleet_config`], perhaps
+/// changed by its user), then [`spawn_groups`].
 pub fn scene_fleet(config: FleetConfig, groups: &[GroupSetup]) -> Result<Fleet, FleetError> {
     let mut fleet = Fleet::new(config)?;
     spawn_groups(&mut fleet, groups);
@@ -86,7 +80,7 @@ pub fn scene_fleet(config: FleetConfig, groups: &[GroupSetup]) -> Result<Fleet, 
 /// The scene's fleet in the plain loop: the same aircraft, plans and order as
 /// [`scene_fleet`].
 pub fn scene_plain_fleet(scene: &Scene, groups: &[GroupSetup]) -> PlainFleet {
-    let config = fleet_config(scene, 0);
+    let config = fleet_config(scene);
     let mut fleet = PlainFleet::empty(config.dt_s, config.integrator, config.threads, config.chunk_size);
     spawn_groups(&mut fleet, groups);
     fleet

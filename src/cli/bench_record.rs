@@ -118,15 +118,8 @@ fn median(values: &mut [f64]) -> f64 {
 fn time_one(run: &BenchRun<'_>, path: Option<&Path>) -> Result<(Cost, Option<RecordingSummary>), CliError> {
     let input = |e: &dyn std::fmt::Display| CliError::input(e.to_string());
     let plan = RecordingPlan::new(run.dt_s, BENCH_FLEET_RATE_HZ, BENCH_WATCH_RATE_HZ, 1.0).map_err(|e| input(&e))?;
-    let observe_every = if path.is_some() { plan.observe_every() } else { 0 };
-    let config = FleetConfig {
-        dt_s: run.dt_s,
-        integrator: run.integrator,
-        threads: run.threads,
-        observe_every,
-        observe_aerodynamics: false,
-        ..FleetConfig::default()
-    };
+    let unobserved = FleetConfig { dt_s: run.dt_s, integrator: run.integrator, threads: run.threads, ..FleetConfig::default() };
+    let config = if path.is_some() { plan.observing(unobserved) } else { unobserved };
     let mut engine = Fleet::new(config).map_err(|e| input(&e))?;
     let model_ref = engine.add_model(run.model);
     engine.spawn(run.fleet.iter().map(|(state, controls)| (model_ref, *state, *controls)));

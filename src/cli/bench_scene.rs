@@ -23,7 +23,7 @@ pub fn run(args: &TimingOptions, path: &Path) -> Result<(), CliError> {
     };
     let engine = || {
         let before = resident_bytes();
-        let mut fleet = spawn::scene_fleet(spawn::fleet_config(&scene, 0), &groups).map_err(|e| input(&e))?;
+        let mut fleet = spawn::scene_fleet(spawn::fleet_config(&scene), &groups).map_err(|e| input(&e))?;
         Ok(time_steps(args, aircraft, before, |steps| fleet.run(steps)))
     };
     let plain = (!args.no_baseline).then_some(|| {

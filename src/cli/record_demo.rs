@@ -61,13 +61,7 @@ pub fn run(args: &RecordDemoArgs) -> Result<(), CliError> {
     let input = |e: &dyn std::fmt::Display| CliError::input(e.to_string());
     let plan = RecordingPlan::new(args.dt, args.fleet_rate, args.watch_rate, 1.0).map_err(|e| input(&e))?;
     let (model, fleet) = demo_fleet(args)?;
-    let config = FleetConfig {
-        dt_s: args.dt,
-        threads: args.threads,
-        observe_every: plan.observe_every(),
-        observe_aerodynamics: false,
-        ..FleetConfig::default()
-    };
+    let config = plan.observing(FleetConfig { dt_s: args.dt, threads: args.threads, ..FleetConfig::default() });
     let mut engine = Fleet::new(config).map_err(|e| input(&e))?;
     let model_ref = engine.add_model(model);
     engine.spawn(fleet.iter().map(|(state, controls)| (model_ref, *state, *controls)));

@@ -288,7 +288,7 @@ impl Study {
 
     fn fleet(&self, options: &RunOptions) -> Result<Fleet, MonteCarloError> {
         let simulation = &self.scene.file.simulation;
-        let mut config = FleetConfig { threads: options.threads, ..spawn::fleet_config(&self.scene, 0) };
+        let mut config = FleetConfig { threads: options.threads, ..spawn::fleet_config(&self.scene) };
         if let Some((threshold, chunk)) = options.parallel {
             (config.parallel_threshold, config.chunk_size) = (threshold, chunk);
         }

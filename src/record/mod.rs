@@ -22,8 +22,8 @@
 //! ([`layout::foxglove_layout`]: Foxglove's panels for exactly the topics the file holds) and
 //! `NAME.rbl` ([`blueprint`]: the Rerun blueprint of the same views).
 //!
-//! Use: build the fleet and spawn its aircraft with `observe_every` from
-//! [`RecordingPlan::observe_every`], [`install`] the recorder, step, then
+//! Use: build the fleet with [`RecordingPlan::observing`] and spawn its aircraft, [`install`]
+//! the recorder, step, then
 //! [`RecordingHandle::finish`]. The file is written as `NAME.mcap.part` and renamed when
 //! complete; after a crash, [`recover::recover`] rebuilds a valid file from what was flushed.
 

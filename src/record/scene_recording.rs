@@ -37,11 +37,11 @@ pub fn scene_recording(scene: &Scene, path: PathBuf) -> Result<RecordingConfig, 
 /// recording needs and only what it reads (not at all without one); errors are one line.
 pub fn scene_fleet(scene: &Scene, groups: &[GroupSetup], recording: Option<&RecordingConfig>) -> Result<Fleet, String> {
     let simulation = &scene.file.simulation;
-    let observe_every = match recording {
+    let config = match recording {
         Some(config) => RecordingPlan::new(simulation.dt_s, config.fleet_rate_hz, config.watch_rate_hz, config.flush_interval_s)
             .map_err(|e| format!("[output]: {e}"))?
-            .observe_every(),
-        None => 0,
+            .observing(spawn::fleet_config(scene)),
+        None => spawn::fleet_config(scene),
     };
-    spawn::scene_fleet(spawn::recorded_fleet_config(scene, observe_every), groups).map_err(|e| e.to_string())
+    spawn::scene_fleet(config, groups).map_err(|e| e.to_string())
 }

@@ -6,7 +6,7 @@
 
 use super::RecordError;
 use super::schema::{AircraftState, FleetState};
-use crate::systems::FleetEvent;
+use crate::systems::{FleetConfig, FleetEvent};
 
 /// One watched aircraft's sample and its position in the watch list.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,6 +86,13 @@ impl RecordingPlan {
     /// computes its own block outputs, so it needs no observation. 0 when the fleet topic is off.
     pub fn observe_every(&self) -> u64 {
         self.fleet_every_steps
+    }
+
+    /// `config` observing what this plan's topics read: every [`Self::observe_every`] steps,
+    /// without the Aerodynamics block (the fleet topic reads the environment and propulsion
+    /// outputs; the watch list computes all of its own blocks).
+    pub fn observing(&self, config: FleetConfig) -> FleetConfig {
+        FleetConfig { observe_every: self.observe_every(), observe_aerodynamics: false, ..config }
     }
 
     /// True when a fleet observing every `observe_every` steps observes every fleet tick.
