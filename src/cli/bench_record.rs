@@ -6,6 +6,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use super::CliError;
+use super::bench_timing::median;
 use crate::integrator::Integrator;
 use crate::model::{Controls, FlightModel, State};
 use crate::record::{self, RecordingConfig, RecordingPlan, RecordingSummary};
@@ -107,11 +108,6 @@ fn remove_recording(summary: &RecordingSummary) -> Result<(), CliError> {
         std::fs::remove_file(file).map_err(|e| CliError::io(format!("cannot remove {}: {e}", file.display())))?;
     }
     Ok(())
-}
-
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    values[values.len() / 2]
 }
 
 /// One timed run, recorded to `path` if given.

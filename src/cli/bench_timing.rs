@@ -45,15 +45,23 @@ pub struct Rounds {
 
 impl Rounds {
     fn of(rounds: Vec<Timing>) -> Self {
-        let mut rates: Vec<f64> = rounds.iter().map(|t| t.aircraft_steps_per_s).collect();
-        rates.sort_by(f64::total_cmp);
-        let reported = Timing { aircraft_steps_per_s: rates[rates.len() / 2], bytes_per_aircraft: rounds[0].bytes_per_aircraft };
+        let reported = Timing { aircraft_steps_per_s: median(&mut rates(&rounds)), bytes_per_aircraft: rounds[0].bytes_per_aircraft };
         Rounds { rounds, reported }
     }
 
     fn rates(&self) -> Vec<f64> {
-        self.rounds.iter().map(|t| t.aircraft_steps_per_s).collect()
+        rates(&self.rounds)
     }
+}
+
+fn rates(rounds: &[Timing]) -> Vec<f64> {
+    rounds.iter().map(|t| t.aircraft_steps_per_s).collect()
+}
+
+/// The middle value (the upper middle of an even count); sorts `values`.
+pub fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
 }
 
 /// [`ROUNDS`] rounds of `engine()` and (if given) `plain()`, each a fresh fleet built,
