@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use bevy_ecs::bundle::NoBundleEffect;
 use bevy_ecs::prelude::*;
 
 use crate::components::*;
@@ -164,21 +165,10 @@ impl Fleet {
         let count = rows.len() as u32;
         let (planned, held): (Vec<_>, Vec<_>) =
             rows.drain(..).enumerate().map(|(offset, row)| (first + offset as u32, row)).partition(|(_, row)| row.3.is_some());
-        let hot = |(id, (model, state, controls, _)): (u32, (ModelRef, State, Controls, Option<u32>))| hot_bundle(id, model, state, controls);
-        let pilot = |plan: Option<u32>| Piloting { plan: plan.unwrap_or_default(), ..Piloting::default() };
         match observed {
-            Some(true) => {
-                self.world.spawn_batch(held.into_iter().map(|row| (hot(row), output_bundle(), AeroOut::default())));
-                self.world.spawn_batch(planned.into_iter().map(|row| (pilot(row.1.3), hot(row), output_bundle(), AeroOut::default())));
-            }
-            Some(false) => {
-                self.world.spawn_batch(held.into_iter().map(|row| (hot(row), output_bundle())));
-                self.world.spawn_batch(planned.into_iter().map(|row| (pilot(row.1.3), hot(row), output_bundle())));
-            }
-            None => {
-                self.world.spawn_batch(held.into_iter().map(hot));
-                self.world.spawn_batch(planned.into_iter().map(|row| (pilot(row.1.3), hot(row))));
-            }
+            Some(true) => spawn_rows(&mut self.world, held, planned, || (output_bundle(), AeroOut::default())),
+            Some(false) => spawn_rows(&mut self.world, held, planned, output_bundle),
+            None => spawn_rows(&mut self.world, held, planned, || ()),
         }
         self.next_id += count;
         (first..first + count).map(AircraftId).collect()
@@ -308,6 +298,18 @@ fn worker_pool(config: &FleetConfig) -> Result<WorkerPool, FleetError> {
         None
     };
     Ok(WorkerPool { pool, parallel_threshold: config.parallel_threshold, chunk_size: config.chunk_size.max(1) })
+}
+
+/// One aircraft to spawn: its id and (model, x, u, plan).
+type SpawnRow = (u32, (ModelRef, State, Controls, Option<u32>));
+
+/// Spawns `held` and `planned` (with their `Piloting`) aircraft, each with [`hot_bundle`]
+/// and `extra()`: the output components the fleet observes, or `()`.
+fn spawn_rows<B: Bundle<Effect: NoBundleEffect>>(world: &mut World, held: Vec<SpawnRow>, planned: Vec<SpawnRow>, extra: impl Fn() -> B) {
+    let hot = |(id, (model, state, controls, _)): SpawnRow| hot_bundle(id, model, state, controls);
+    let pilot = |plan: Option<u32>| Piloting { plan: plan.unwrap_or_default(), ..Piloting::default() };
+    world.spawn_batch(held.into_iter().map(|row| (hot(row), extra())));
+    world.spawn_batch(planned.into_iter().map(|row| (pilot(row.1.3), hot(row), extra())));
 }
 
 /// The components every step reads and writes.
