@@ -137,11 +137,8 @@ impl InstructionSet {
     /// (or that is not UTF-8), so that a typo never flies the default set unnoticed. The
     /// CLI and the Python module call it before any work.
     pub fn check_environment() -> Result<(), String> {
-        match std::env::var("SKYFLEET_SIMD") {
-            Err(std::env::VarError::NotPresent) => Ok(()),
-            Err(std::env::VarError::NotUnicode(value)) => Self::requested(Some(&value.to_string_lossy())).map(drop),
-            Ok(value) => Self::requested(Some(&value)).map(drop),
-        }
+        let value = std::env::var_os("SKYFLEET_SIMD");
+        Self::requested(value.as_deref().map(|value| value.to_string_lossy()).as_deref()).map(drop)
     }
 
     /// Every set the kernel is compiled for, narrowest first.
