@@ -16,6 +16,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::sampling::{self, SamplingPlan};
+// The maths seam's, not the platform's: the same bits on every machine (normal_quantile.rs).
+use crate::maths::{exp, ln};
 
 /// A distribution of one dispersed value, in the scene's units.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,8 +48,8 @@ impl Distribution {
     /// A log-normal with the given mean and standard deviation of the value itself:
     /// σ² = ln(1 + s²/m²), μ = ln m − σ²/2.
     pub fn log_normal(mean: f64, std: f64) -> Self {
-        let sigma2 = (1.0 + (std / mean).powi(2)).ln();
-        Distribution::LogNormal { mu: mean.ln() - 0.5 * sigma2, sigma: sigma2.sqrt() }
+        let sigma2 = ln(1.0 + (std / mean).powi(2));
+        Distribution::LogNormal { mu: ln(mean) - 0.5 * sigma2, sigma: sigma2.sqrt() }
     }
 
     /// A discrete choice; weights default to equal.
@@ -72,7 +74,7 @@ impl Distribution {
                 (mean + std * normal_quantile(u.clamp(f64::MIN_POSITIVE, 1.0 - f64::EPSILON / 2.0))).clamp(*min, *max)
             }
             Distribution::Uniform { min, max } => (min + normal_cdf(z) * (max - min)).clamp(*min, *max),
-            Distribution::LogNormal { mu, sigma } => (mu + sigma * z).exp(),
+            Distribution::LogNormal { mu, sigma } => exp(mu + sigma * z),
             Distribution::Choice { values, cumulative } => {
                 let u = normal_cdf(z);
                 let k = cumulative.iter().position(|&c| u < c).unwrap_or(values.len() - 1);
@@ -87,11 +89,7 @@ pub fn normal_cdf(z: f64) -> f64 {
     0.5 * libm::erfc(-z / std::f64::consts::SQRT_2)
 }
 
-/// Standard normal quantile Φ⁻¹(u) = −√2 erfc⁻¹(2u) for u in (0, 1) (statrs' `erfc_inv`,
-/// Boost's rational approximations: within 3 ulp of the exact value over u in [1e-15, 1)).
-pub fn normal_quantile(u: f64) -> f64 {
-    -std::f64::consts::SQRT_2 * statrs::function::erf::erfc_inv(2.0 * u)
-}
+pub use super::normal_quantile::normal_quantile;
 
 /// Draws every dispersion's value for one sample.
 #[derive(Clone, Debug)]

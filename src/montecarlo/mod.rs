@@ -33,6 +33,7 @@ pub mod fan;
 pub mod files;
 pub mod outcomes;
 pub mod intervals;
+pub mod normal_quantile;
 pub mod paths;
 pub mod plots;
 pub mod requirements;

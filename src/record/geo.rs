@@ -1,7 +1,11 @@
 //! From the model's flat-Earth frame (e East, n North, h up, metres about the scene origin)
 //! to what viewers draw: latitude/longitude for maps and an attitude quaternion for 3D.
+//! The sines and cosines are the maths seam's, so a recording has the same bytes on every
+//! machine (glibc's and glam's own `sin_cos` run the platform libm).
 
 use glam::DQuat;
+
+use crate::maths::sin_cos;
 
 /// WGS-84 semi-major axis, m (NIMA TR8350.2, table 3.1).
 pub const WGS84_A_M: f64 = 6_378_137.0;
@@ -26,11 +30,11 @@ impl GeoOrigin {
         if !valid {
             return None;
         }
-        let sin_lat = latitude_deg.to_radians().sin();
+        let (sin_lat, cos_lat) = sin_cos(latitude_deg.to_radians());
         let w = (1.0 - WGS84_E2 * sin_lat * sin_lat).sqrt();
         let meridian_radius_m = WGS84_A_M * (1.0 - WGS84_E2) / (w * w * w);
         let normal_radius_m = WGS84_A_M / w;
-        let parallel_radius_m = normal_radius_m * latitude_deg.to_radians().cos();
+        let parallel_radius_m = normal_radius_m * cos_lat;
         Some(GeoOrigin { latitude_deg, longitude_deg, meridian_radius_m, parallel_radius_m })
     }
 
@@ -55,7 +59,8 @@ fn wrap_longitude_deg(longitude_deg: f64) -> f64 {
 pub fn attitude_enu(heading_rad: f64, flight_path_rad: f64, bank_rad: f64, alpha_rad: f64) -> [f64; 4] {
     let yaw = std::f64::consts::FRAC_PI_2 - heading_rad;
     let wind = yaw_pitch_roll(yaw, -flight_path_rad, bank_rad);
-    let body = wind * DQuat::from_rotation_y(-alpha_rad);
+    let (sin_half_alpha, cos_half_alpha) = sin_cos(-alpha_rad * 0.5);
+    let body = wind * DQuat::from_xyzw(0.0, sin_half_alpha, 0.0, cos_half_alpha);
     body.to_array()
 }
 
@@ -63,9 +68,9 @@ pub fn attitude_enu(heading_rad: f64, flight_path_rad: f64, bank_rad: f64, alpha
 /// `from_euler_angles` computes them, so the recorded poses keep their bits; glam's
 /// `from_euler(EulerRot::ZYX, …)` is the same rotation rounded differently).
 fn yaw_pitch_roll(yaw: f64, pitch: f64, roll: f64) -> DQuat {
-    let (sr, cr) = (roll * 0.5).sin_cos();
-    let (sp, cp) = (pitch * 0.5).sin_cos();
-    let (sy, cy) = (yaw * 0.5).sin_cos();
+    let (sr, cr) = sin_cos(roll * 0.5);
+    let (sp, cp) = sin_cos(pitch * 0.5);
+    let (sy, cy) = sin_cos(yaw * 0.5);
     DQuat::from_xyzw(
         sr * cp * cy - cr * sp * sy,
         cr * sp * cy + sr * cp * sy,
@@ -76,8 +81,9 @@ fn yaw_pitch_roll(yaw: f64, pitch: f64, roll: f64) -> DQuat {
 
 /// Ground velocity in ENU (no wind: the air-relative velocity), m/s.
 pub fn velocity_enu_mps(airspeed_mps: f64, flight_path_rad: f64, heading_rad: f64) -> [f64; 3] {
-    let horizontal = airspeed_mps * flight_path_rad.cos();
-    [horizontal * heading_rad.sin(), horizontal * heading_rad.cos(), airspeed_mps * flight_path_rad.sin()]
+    let ((sin_path, cos_path), (sin_heading, cos_heading)) = (sin_cos(flight_path_rad), sin_cos(heading_rad));
+    let horizontal = airspeed_mps * cos_path;
+    [horizontal * sin_heading, horizontal * cos_heading, airspeed_mps * sin_path]
 }
 
 #[cfg(test)]

@@ -23,6 +23,7 @@ mod montecarlo_cli;
 mod montecarlo_intervals;
 mod mutated_inputs;
 mod piloting;
+mod platform_maths;
 mod python;
 mod readme_messages;
 mod rerun_blueprint;

@@ -7,8 +7,12 @@
 //! reductions), within 1 ulp, built from IEEE additions, multiplications and divisions only
 //! (Rust never contracts them into FMA), so every CPU and every thread gets the same bits.
 //! That is also what lets a vectorised version run the same operations lane-wise and give
-//! the identical result. With the `libm-maths` feature the seam forwards to the platform
-//! libm instead (glibc here), for comparison.
+//! the identical result. The functions no vector lane needs (asin, and the few that only
+//! build constants and trims) come from the `libm` crate, musl's fdlibm ports in Rust,
+//! under the same rule. Nothing that reaches a result calls the platform libm: glibc picks
+//! its code by CPU (FMA code where the CPU has FMA) and that code gives other bits for about
+//! one argument in a thousand (tests/suite/platform_maths.rs). With the `libm-maths`
+//! feature the seam forwards to the platform libm instead (glibc here), for comparison.
 
 pub mod exp_log;
 pub mod lanes;
@@ -33,6 +37,12 @@ pub fn exp(x: f64) -> f64 {
 #[inline(always)]
 pub fn ln(x: f64) -> f64 {
     if cfg!(feature = "libm-maths") { x.ln() } else { exp_log::ln(x) }
+}
+
+/// arcsin x, rad, in [−π/2, π/2] (NaN outside [−1, 1]): fdlibm's `e_asin.c`.
+#[inline]
+pub fn asin(x: f64) -> f64 {
+    if cfg!(feature = "libm-maths") { x.asin() } else { libm::asin(x) }
 }
 
 /// xʸ for x > 0, as exp(y ln x): within a few ulp of `powf` for the model's arguments

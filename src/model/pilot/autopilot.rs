@@ -127,8 +127,9 @@ pub struct AutopilotMemory {
 /// and ends smoothly instead of stepping the flight-path command.
 const MAX_VERTICAL_ACCELERATION_MPS2: f64 = 0.5;
 
-/// Largest |γ_c| commanded, rad.
-const MAX_PATH_COMMAND_RAD: f64 = 0.35;
+/// sin 0.35, the bound of ḣ_c/V: |γ_c| ≤ 0.35 rad (the literal is the maths seam's sine
+/// of 0.35, checked in the tests below).
+const SIN_MAX_PATH_COMMAND: f64 = 0.34289780745545134;
 /// Largest integrator contribution to the tail, rad.
 const MAX_TAIL_INTEGRAL_RAD: f64 = 0.2;
 
@@ -210,8 +211,8 @@ impl Autopilot {
         let previous = memory.vertical_speed_command_mps;
         let vertical_speed = previous + (wanted - previous).clamp(-slew, slew);
         memory.vertical_speed_command_mps = vertical_speed;
-        let sine = (vertical_speed / state.airspeed_mps).clamp(-MAX_PATH_COMMAND_RAD.sin(), MAX_PATH_COMMAND_RAD.sin());
-        Some(sine.asin())
+        let sine = (vertical_speed / state.airspeed_mps).clamp(-SIN_MAX_PATH_COMMAND, SIN_MAX_PATH_COMMAND);
+        Some(crate::maths::asin(sine))
     }
 
     fn tail_command(
@@ -309,4 +310,17 @@ pub fn wrap_pi(angle_rad: f64) -> f64 {
     let remainder = if angle_rad.abs() < TAU { angle_rad } else { angle_rad % TAU };
     let wrapped = if remainder < 0.0 { remainder + TAU } else { remainder };
     if wrapped > std::f64::consts::PI { wrapped - TAU } else { wrapped }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The literal bound is the sine the model's own maths gives (the platform's `sin`
+    /// is not used for anything that reaches a result).
+    #[test]
+    fn the_path_command_bound_is_the_sine_of_the_largest_path_command() {
+        assert_eq!(SIN_MAX_PATH_COMMAND.to_bits(), crate::maths::sin_cos(0.35).0.to_bits());
+        assert_eq!(SIN_MAX_PATH_COMMAND.to_bits(), libm::sin(0.35).to_bits());
+    }
 }

@@ -60,7 +60,7 @@ impl Signal {
             Shape::Pulse if within => self.amplitude,
             Shape::Doublet if within && elapsed < 0.5 * self.duration_s => self.amplitude,
             Shape::Doublet if within => -self.amplitude,
-            Shape::Sine if within || self.duration_s == 0.0 => self.amplitude * (TAU * elapsed / self.period_s).sin(),
+            Shape::Sine if within || self.duration_s == 0.0 => self.amplitude * crate::maths::sin_cos(TAU * elapsed / self.period_s).0,
             Shape::Pulse | Shape::Doublet | Shape::Sine => 0.0,
         }
     }
