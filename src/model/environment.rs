@@ -211,7 +211,7 @@ impl AltitudeTerms<F64s> {
 
 /// P1 derived from eq 1.14a at 11 km: P0 (T1/T0)^5.2559 = 22 632.0401 Pa.
 pub fn derived_tropopause_pressure_pa() -> f64 {
-    P0_PA * (T1_K / T0_K).powf(TROPO_EXPONENT)
+    P0_PA * crate::maths::pow(T1_K / T0_K, TROPO_EXPONENT)
 }
 
 /// Eqs 1.10–1.17 at a geopotential altitude. The caller guarantees 0 ≤ H ≤ 20 km; outside,

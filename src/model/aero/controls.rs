@@ -7,14 +7,14 @@ use crate::maths::Real;
 /// Eq 1.70: hinge angle φ with cos φ = 2 c_F/c − 1, rad.
 #[inline]
 pub fn hinge_angle_rad(chord_ratio: f64) -> f64 {
-    (2.0 * chord_ratio - 1.0).acos()
+    crate::maths::acos(2.0 * chord_ratio - 1.0)
 }
 
 /// Eq 1.70: thin-aerofoil flap effectiveness α_δ = 1 − (φ − sin φ)/π.
 #[inline]
 pub fn flap_effectiveness(chord_ratio: f64) -> f64 {
     let phi = hinge_angle_rad(chord_ratio);
-    1.0 - (phi - phi.sin()) / PI
+    1.0 - (phi - crate::maths::sin_cos(phi).0) / PI
 }
 
 /// Eq 1.73: pitching-moment factor K_m = 0.3077 (0.805 − c_F/c) (ΔC_m = −K_m ΔC_l).
@@ -27,7 +27,8 @@ pub fn moment_factor(chord_ratio: f64) -> f64 {
 /// which eq 1.73 fits linearly (SPEC_NOTES §2.8). For comparison and tests.
 pub fn moment_factor_thin_aerofoil(chord_ratio: f64) -> f64 {
     let phi = hinge_angle_rad(chord_ratio);
-    phi.sin() * (1.0 - phi.cos()) / (4.0 * (PI - phi + phi.sin()))
+    let (sin_phi, cos_phi) = crate::maths::sin_cos(phi);
+    sin_phi * (1.0 - cos_phi) / (4.0 * (PI - phi + sin_phi))
 }
 
 /// Eq 1.72 as corrected (SPEC_NOTES §0 #5, slope a restored): symmetric flap lift

@@ -41,7 +41,7 @@ pub fn induced_drag_coefficient<R: Real>(lift_coefficient: R, induced_drag_facto
 /// Eq 1.68 factor 1.7 (c_F/c)^1.38 (S_F/S); multiply by sin²δ for ΔC_D.
 #[inline]
 pub fn control_drag_factor(chord_ratio: f64, span_fraction: f64) -> f64 {
-    1.7 * chord_ratio.powf(1.38) * span_fraction
+    1.7 * crate::maths::pow(chord_ratio, 1.38) * span_fraction
 }
 
 /// Eq 1.68: ΔC_D = 1.7 (c_F/c)^1.38 (S_F/S) sin²δ, with the factor from

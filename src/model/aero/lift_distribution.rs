@@ -43,9 +43,9 @@ pub fn uniform_integral(order: u32, eta1: f64) -> f64 {
 pub fn elliptic_integral(order: u32, eta1: f64) -> f64 {
     let root = (1.0 - eta1 * eta1).max(0.0).sqrt();
     match order {
-        0 => 2.0 / PI * (eta1 * root + eta1.asin()),
+        0 => 2.0 / PI * (eta1 * root + crate::maths::asin(eta1)),
         1 => 4.0 / (3.0 * PI) * (1.0 - root * root * root),
-        2 => (eta1.asin() - eta1 * root * (1.0 - 2.0 * eta1 * eta1)) / (2.0 * PI),
+        2 => (crate::maths::asin(eta1) - eta1 * root * (1.0 - 2.0 * eta1 * eta1)) / (2.0 * PI),
         _ => panic!("eq 1.67 defines E_N for N = 0, 1, 2 only (asked for {order})"),
     }
 }

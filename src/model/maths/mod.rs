@@ -45,6 +45,31 @@ pub fn asin(x: f64) -> f64 {
     if cfg!(feature = "libm-maths") { x.asin() } else { libm::asin(x) }
 }
 
+/// arccos x, rad, in [0, π] (NaN outside [−1, 1]): fdlibm's `e_acos.c`.
+#[inline]
+pub fn acos(x: f64) -> f64 {
+    if cfg!(feature = "libm-maths") { x.acos() } else { libm::acos(x) }
+}
+
+/// arctan x, rad, in (−π/2, π/2): fdlibm's `s_atan.c`.
+#[inline]
+pub fn atan(x: f64) -> f64 {
+    if cfg!(feature = "libm-maths") { x.atan() } else { libm::atan(x) }
+}
+
+/// ∛x: fdlibm's `s_cbrt.c`.
+#[inline]
+pub fn cbrt(x: f64) -> f64 {
+    if cfg!(feature = "libm-maths") { x.cbrt() } else { libm::cbrt(x) }
+}
+
+/// xʸ, any real x and y (C99 `pow`): musl's `pow.c`. For the constants a model is built
+/// with; the step's powers are [`pow_positive`].
+#[inline]
+pub fn pow(x: f64, y: f64) -> f64 {
+    if cfg!(feature = "libm-maths") { x.powf(y) } else { libm::pow(x, y) }
+}
+
 /// xʸ for x > 0, as exp(y ln x): within a few ulp of `powf` for the model's arguments
 /// (bases near 1, small exponents) at about half its cost.
 #[inline(always)]

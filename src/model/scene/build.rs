@@ -202,7 +202,7 @@ pub fn idle_glide(model: &FlightModel, request: TrimRequest) -> Result<(State, C
 fn positions(group: &FleetGroup, nominal: &State, seed: u64, group_index: usize) -> Vec<State> {
     let spawn = &group.spawn;
     let side = (group.count as f64).sqrt().ceil() as usize;
-    let (line_sin, line_cos) = spawn.line_heading_deg.to_radians().sin_cos();
+    let (line_sin, line_cos) = crate::maths::sin_cos(spawn.line_heading_deg.to_radians());
     let mut random = ChaCha8Rng::seed_from_u64(seed);
     random.set_stream(group_index as u64 + 1);
     (0..group.count)

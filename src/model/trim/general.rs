@@ -90,7 +90,7 @@ fn bank_rad(model: &FlightModel, request: &TrimRequest, condition: &Condition) -
                 return Err(TrimError::InvalidRequest { field: "turn_rate_radps", value: rate, reason });
             }
             let gravity = environment::gravity_mps2(condition.altitude_m, model.environment.gravity);
-            (condition.airspeed_mps * rate / gravity).atan()
+            crate::maths::atan(condition.airspeed_mps * rate / gravity)
         }
     };
     check_angle("bank_rad", bank, MAX_TRIM_BANK_RAD)?;
@@ -125,8 +125,8 @@ fn initial_guess(model: &FlightModel, problem: &Problem, omega_min: f64) -> [f64
     let z = [probe_alpha, 0.0, 0.8, 0.0];
     let physics = model.physics(&problem.state(&z), &problem.controls(&z));
     let gravity = physics.interface.gravity_mps2;
-    let (sin_bank, cos_bank) = problem.bank_rad.sin_cos();
-    let lift_needed = model.weight_n(problem.condition.altitude_m) * problem.flight_path_rad.cos() / cos_bank;
+    let (sin_bank, cos_bank) = crate::maths::sin_cos(problem.bank_rad);
+    let lift_needed = model.weight_n(problem.condition.altitude_m) * crate::maths::sin_cos(problem.flight_path_rad).1 / cos_bank;
     let alpha = (probe_alpha * lift_needed / physics.interface.lift_n).clamp(-0.5, 0.5);
     let pitch_rate = gravity * sin_bank * sin_bank / cos_bank / problem.condition.airspeed_mps;
     [alpha, 0.0, 0.8_f64.max(omega_min + 0.05), pitch_rate]
@@ -288,7 +288,7 @@ fn hold_bank_exactly(model: &FlightModel, problem: &Problem, z: [f64; UNKNOWNS],
         [d.airspeed_mps, d.flight_path_rad, d.pitch_rate_radps, d.alpha_rad, d.bank_rad, d.roll_rate_radps]
     };
     let heading_rate = wide.derivative(&problem.state(&z), &problem.controls(&z)).heading_rad;
-    let start = [z[0], z[1], z[2], z[3], -heading_rate * problem.flight_path_rad.sin(), 0.0];
+    let start = [z[0], z[1], z[2], z[3], -heading_rate * crate::maths::sin_cos(problem.flight_path_rad).0, 0.0];
     let four = settings(omega_min);
     let widen = |four: [f64; UNKNOWNS], p: f64, aileron: f64| [four[0], four[1], four[2], four[3], p, aileron];
     let settings = NewtonSettings {
