@@ -11,11 +11,11 @@
 //! z_j are Φ⁻¹(u_j) of the plan's point u in (0, 1)ᵈ instead ([`super::sampling`]), fed
 //! through the same factor and marginals.
 
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 
 use super::sampling::{self, SamplingPlan};
+use super::standard_normal::standard_normal;
 // The maths seam's, not the platform's: the same bits on every machine (normal_quantile.rs).
 use crate::maths::{exp, ln};
 
@@ -113,7 +113,7 @@ impl Sampler {
             SamplingPlan::Random => {
                 let mut stream = ChaCha8Rng::seed_from_u64(self.seed);
                 stream.set_stream(index);
-                (0..dimensions).map(|_| stream.sample(StandardNormal)).collect()
+                (0..dimensions).map(|_| standard_normal(&mut stream)).collect()
             }
             SamplingPlan::Sobol => sampling::sobol_point(self.seed, index, dimensions).into_iter().map(normal_quantile).collect(),
             SamplingPlan::LatinHypercube => sampling::latin_hypercube_point(self.seed, self.samples, index, dimensions).into_iter().map(normal_quantile).collect(),

@@ -40,6 +40,7 @@ pub mod requirements;
 pub mod sampling;
 pub mod sensitivity;
 pub mod shard_dir;
+pub mod standard_normal;
 pub mod shard_env;
 pub mod spec;
 pub mod stats;
