@@ -46,10 +46,10 @@ mod tests {
     fn a_full_disk_leaves_no_file_and_names_the_path_and_the_reason() {
         // /dev/full fails every write with ENOSPC; its folder cannot hold the temporary file,
         // so use a path whose temporary file is refused too: a missing folder.
-        let missing = std::env::temp_dir().join(format!("skyfleet-output-{}-missing/x.json", std::process::id()));
+        let missing = std::env::temp_dir().join(format!("skyfleet-test-{}-output-missing/x.json", std::process::id()));
         let error = write_whole(&missing, b"{}").unwrap_err().to_string();
         assert!(error.starts_with(&format!("cannot write {}: No such file or directory", missing.display())), "{error}");
-        let folder = std::env::temp_dir().join(format!("skyfleet-output-{}", std::process::id()));
+        let folder = std::env::temp_dir().join(format!("skyfleet-test-{}-output", std::process::id()));
         std::fs::create_dir_all(&folder).unwrap();
         let path = folder.join("report.json");
         write_whole(&path, b"first").unwrap();

@@ -65,7 +65,7 @@ mod tests {
     fn a_device_a_folder_and_an_oversized_file_are_refused_before_reading() {
         assert_eq!(read_text(Path::new("/dev/zero"), 16).unwrap_err().to_string(), "not a regular file (a character device); give the path of a file");
         assert_eq!(read_text(Path::new("/"), 16).unwrap_err().to_string(), "not a regular file (a folder); give the path of a file");
-        let path = std::env::temp_dir().join(format!("skyfleet-input-file-{}", std::process::id()));
+        let path = std::env::temp_dir().join(format!("skyfleet-test-{}-input-file", std::process::id()));
         std::fs::write(&path, vec![b'#'; 3 << 20]).unwrap();
         assert_eq!(read_text(&path, 1 << 20).unwrap_err().to_string(), "3145728 bytes, over the 1048576-byte limit for this input (1 MiB)");
         assert_eq!(read_text(&path, 3 << 20).unwrap().len(), 3 << 20);

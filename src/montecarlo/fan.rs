@@ -111,7 +111,7 @@ mod tests {
 
     #[test]
     fn a_fan_reads_back_exactly() {
-        let folder = std::env::temp_dir().join(format!("skyfleet-fan-{}", std::process::id()));
+        let folder = std::env::temp_dir().join(format!("skyfleet-test-{}-fan", std::process::id()));
         std::fs::create_dir_all(&folder).unwrap();
         let mut written = fan(4, &[0, 1]);
         written.altitude_m[0] = 8000.123_5;

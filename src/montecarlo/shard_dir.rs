@@ -341,7 +341,7 @@ mod tests {
 
     /// A fresh folder under the system's temporary folder.
     fn scratch(name: &str) -> PathBuf {
-        let folder = std::env::temp_dir().join(format!("skyfleet-shard-dir-{}-{name}", std::process::id()));
+        let folder = std::env::temp_dir().join(format!("skyfleet-test-{}-shard-dir-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&folder);
         std::fs::create_dir_all(&folder).unwrap();
         folder

@@ -142,3 +142,40 @@ fn scratch_folders_of_ended_runs_are_removed_and_running_ones_kept() {
     assert!(running_left, "this process's folder stays");
     assert!(other_left, "a folder not named skyfleet-test-PID- is not touched");
 }
+
+/// The library's own unit tests name their scratch paths like the suite's, so that the
+/// suite's first [`common::test_temp`] removes those of ended runs too (they had piled up:
+/// a dozen `skyfleet-shard-dir-PID-…`, `skyfleet-fan-PID` and `skyfleet-output-PID`
+/// folders per `cargo test`).
+#[test]
+fn the_unit_tests_scratch_paths_carry_the_name_the_reaper_removes() {
+    fn sources(dir: &std::path::Path, found: &mut Vec<std::path::PathBuf>) {
+        for entry in std::fs::read_dir(dir).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                sources(&path, found);
+            } else if path.extension().is_some_and(|ext| ext == "rs") {
+                found.push(path);
+            }
+        }
+    }
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    for dir in ["src", "systems", "python/src"] {
+        if root.join(dir).exists() {
+            sources(&root.join(dir), &mut files);
+        }
+    }
+    let mut scratch = Vec::new();
+    for file in &files {
+        for (index, line) in std::fs::read_to_string(file).unwrap().lines().enumerate() {
+            if let Some((_, name)) = line.split_once("temp_dir().join(format!(\"") {
+                scratch.push((format!("{}:{}", file.strip_prefix(root).unwrap().display(), index + 1), name.to_string()));
+            }
+        }
+    }
+    assert!(scratch.len() >= 4, "the unit tests' scratch paths were not found: {scratch:?}");
+    for (place, name) in &scratch {
+        assert!(name.starts_with("skyfleet-test-{}-"), "{place}: `{name}` is not named skyfleet-test-PID-…");
+    }
+}
