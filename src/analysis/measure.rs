@@ -91,7 +91,7 @@ pub fn damping_ratio(times_s: &[f64], values: &[f64], level: f64) -> Option<f64>
     if peaks.len() < 2 || first <= 0.0 || last <= 0.0 {
         return None;
     }
-    let decrement = 2.0 * (first / last).ln() / (peaks.len() - 1) as f64;
+    let decrement = 2.0 * crate::maths::ln(first / last) / (peaks.len() - 1) as f64;
     Some(decrement / (4.0 * std::f64::consts::PI.powi(2) + decrement * decrement).sqrt())
 }
 
@@ -102,7 +102,7 @@ pub fn time_constant(times_s: &[f64], values: &[f64]) -> Option<f64> {
     if first == last {
         return None;
     }
-    let level = first + (1.0 - (-1.0f64).exp()) * (last - first);
+    let level = first + (1.0 - crate::maths::exp(-1.0)) * (last - first);
     Some(crossing_time(times_s, values, level)? - times_s[0])
 }
 

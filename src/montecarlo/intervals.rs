@@ -140,7 +140,7 @@ pub fn clopper_pearson(successes: u64, trials: u64, confidence: f64) -> [f64; 2]
 pub fn clopper_pearson_lower(successes: u64, trials: u64, confidence: f64) -> f64 {
     match successes {
         0 => 0.0,
-        k if k >= trials => (1.0 - confidence).powf(1.0 / trials as f64),
+        k if k >= trials => crate::maths::pow(1.0 - confidence, 1.0 / trials as f64),
         k => {
             // P(X ≥ k) rises with p: bisect until the bracket is a few ulps wide (at most
             // 1100 halvings reach any positive double).
@@ -164,7 +164,7 @@ pub fn clopper_pearson_lower(successes: u64, trials: u64, confidence: f64) -> f6
 /// Samples that must all meet a requirement to show `probability` at `confidence`
 /// (Wilks, zero failures): ⌈ln(1 − c)/ln p⌉.
 pub fn wilks_zero_failure_samples(probability: f64, confidence: f64) -> u64 {
-    ((1.0 - confidence).ln() / probability.ln()).ceil() as u64
+    (crate::maths::ln(1.0 - confidence) / crate::maths::ln(probability)).ceil() as u64
 }
 
 /// The Binomial(n, p) probabilities of the counts within 40 standard deviations (and 40
