@@ -1,6 +1,7 @@
 //! eˣ and ln x in pure Rust: fdlibm's exp and musl's log, with the reductions done by bit
 //! manipulation and the rounding by the shifter trick, so that the only branch is the rare
-//! fallback to the standard library outside the normal range. Bit-identical on every CPU.
+//! fallback outside the normal range (musl's, through the `libm` crate). Bit-identical on
+//! every CPU.
 
 // The constants are fdlibm's and musl's digits as published (more than f64 holds).
 #![allow(clippy::excessive_precision)]
@@ -39,18 +40,18 @@ pub fn exp_in_range(x: f64) -> f64 {
     exp_r * scale
 }
 
-/// eˣ within 1 ulp; the standard library outside [−708, 709] and for NaN.
+/// eˣ within 1 ulp; musl's `exp` outside [−708, 709] and for NaN.
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
     if x >= EXP_MIN && x <= EXP_MAX { exp_in_range(x) } else { exp_outside_range(x) }
 }
 
-/// The standard library's eˣ, out of line: LLVM treats the `exp` intrinsic as free of side
-/// effects and would otherwise call it for every argument ahead of the range check.
+/// musl's eˣ (the `libm` crate; the platform's rounds differently on other CPUs), out of
+/// line, so that the range check stays the only branch of the fast path.
 #[cold]
 #[inline(never)]
 pub(super) fn exp_outside_range(x: f64) -> f64 {
-    x.exp()
+    libm::exp(x)
 }
 
 const LG1: f64 = 6.666_666_666_666_735_130e-01;
@@ -86,15 +87,15 @@ pub fn ln_normal(x: f64) -> f64 {
     s * (half_f_squared + r) + k * LN2_LO - half_f_squared + f + k * LN2_HI
 }
 
-/// ln x within 1 ulp; the standard library for zero, negative, subnormal, ∞ and NaN.
+/// ln x within 1 ulp; musl's `log` for zero, negative, subnormal, ∞ and NaN.
 #[inline(always)]
 pub fn ln(x: f64) -> f64 {
     if x >= f64::MIN_POSITIVE && x <= f64::MAX { ln_normal(x) } else { ln_outside_range(x) }
 }
 
-/// The standard library's ln x, out of line (see [`exp_outside_range`]).
+/// musl's ln x, out of line (see [`exp_outside_range`]).
 #[cold]
 #[inline(never)]
 pub(super) fn ln_outside_range(x: f64) -> f64 {
-    x.ln()
+    libm::log(x)
 }

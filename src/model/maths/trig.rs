@@ -83,10 +83,10 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() < REDUCTION_LIMIT { sin_cos_reduced(x) } else { sin_cos_outside_range(x) }
 }
 
-/// The standard library's sin and cos, out of line: LLVM treats the intrinsics as free of
-/// side effects and would otherwise call them for every argument ahead of the range check.
+/// musl's sin and cos (the `libm` crate: Payne–Hanek reduction, the same bits on every
+/// CPU, unlike the platform's), out of line, for the rare argument beyond the reduction.
 #[cold]
 #[inline(never)]
 pub(super) fn sin_cos_outside_range(x: f64) -> (f64, f64) {
-    x.sin_cos()
+    libm::sincos(x)
 }
