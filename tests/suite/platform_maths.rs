@@ -34,7 +34,7 @@ fn read(path: &Path) -> Vec<u8> {
 }
 
 /// The climb study's outcomes (the autopilot's altitude hold commands γ_c = asin(ḣ_c/V) at
-/// every step; 200 dispersed samples, of which about 45 differed in their last bits while
+/// every step; 200 dispersed samples, of which 42 differed in their last bits while
 /// that asin was the platform's), the single climb's trace and its recording (map positions
 /// and attitude quaternions) are the same bytes whichever maths glibc runs.
 #[test]
