@@ -14,6 +14,7 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use super::normal_quantile::normal_quantile;
 use super::sampling::{self, SamplingPlan};
 use super::standard_normal::standard_normal;
 // The maths seam's, not the platform's: the same bits on every machine (normal_quantile.rs).
@@ -88,8 +89,6 @@ impl Distribution {
 pub fn normal_cdf(z: f64) -> f64 {
     0.5 * libm::erfc(-z / std::f64::consts::SQRT_2)
 }
-
-pub use super::normal_quantile::normal_quantile;
 
 /// Draws every dispersion's value for one sample.
 #[derive(Clone, Debug)]

@@ -24,7 +24,7 @@
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
-use super::dispersion::normal_quantile;
+use super::normal_quantile::normal_quantile;
 use super::stats::{PERCENTILES, Statistics};
 
 /// Confidence of the intervals in `summary.json` and the table (two-sided).
