@@ -336,6 +336,78 @@ fn trackers_followed_in_lanes_end_with_the_bits_of_one_by_one_updates() {
     }
 }
 
+/// A tracker's outcomes are what the whole trajectory gives: first times (found at t = 0,
+/// later, never, after a start time) and extremes, worked out here from every step's state,
+/// for 77 watches per sample (beyond the 4 a tracker holds inline).
+#[test]
+fn trackers_find_every_first_time_and_extreme_of_the_trajectory() {
+    use skyfleet::montecarlo::tracker::{OutcomeTracker, Watch, WatchKind};
+    use skyfleet::model::fields::STATE_FIELDS;
+    let model = transport();
+    let mut fleet = fleet(&model);
+    let altitude_index = STATE_FIELDS.iter().position(|&name| name == "altitude_m").unwrap();
+    let start_m = fleet[0].0.altitude_m;
+    // Per 7: found at t = 0 (by some), found later (by the aircraft diving into the ground),
+    // never found (NaN target), an airspeed after a start time, a heading, an extreme of
+    // each kind.
+    let watches = |k: usize| -> Vec<Watch> {
+        let offset_m = 0.05 * k as f64;
+        vec![
+            Watch::time_to(WatchKind::Altitude, start_m, 50.0, 0.0),
+            Watch::time_to(WatchKind::Altitude, 20.0 + offset_m, 2.0, 0.0),
+            Watch::time_to(WatchKind::Altitude, f64::NAN, 0.2, 0.0),
+            Watch::time_to(WatchKind::Airspeed, fleet_speed(&model) + offset_m, 0.3, 1.0 + 0.01 * k as f64),
+            Watch::time_to(WatchKind::Heading, 0.02 * k as f64, 0.01, 0.5),
+            Watch::extreme(WatchKind::Max(altitude_index)),
+            Watch::extreme(WatchKind::Min(k % STATE_FIELDS.len())),
+        ]
+    };
+    let list: Vec<Watch> = (0..11).flat_map(watches).collect();
+    let mut trackers: Vec<_> = fleet.iter().map(|(x, u, _)| OutcomeTracker::new(&model, x, u, list.clone())).collect();
+    let mut trajectories: Vec<Vec<(f64, State)>> = fleet.iter().map(|(x, _, _)| vec![(0.0, *x)]).collect();
+    for step_index in 0..300 {
+        let step_end_s = (step_index + 1) as f64 * 0.01;
+        for ((tracker, (x, u, h)), trajectory) in trackers.iter_mut().zip(fleet.iter_mut()).zip(&mut trajectories) {
+            let was_flying = h.status == FlightStatus::Flying;
+            step::advance(&model, Integrator::Rk4, 0.01, step_end_s - 0.01, x, u, h);
+            tracker.update(&model, x, u, h, step_end_s, step_index % 7 == 0);
+            if was_flying {
+                trajectory.push((if h.status == FlightStatus::Flying { step_end_s } else { h.status_time_s.min(step_end_s) }, *x));
+            }
+        }
+    }
+    let mut found = [0usize; 7];
+    for (sample, (tracker, trajectory)) in trackers.iter().zip(&trajectories).enumerate() {
+        for (index, watch) in list.iter().enumerate() {
+            let expected = match watch.kind {
+                WatchKind::Max(field) => trajectory.iter().map(|(_, x)| x.to_array()[field]).fold(f64::NAN, f64::max),
+                WatchKind::Min(field) => trajectory.iter().map(|(_, x)| x.to_array()[field]).fold(f64::NAN, f64::min),
+                kind => {
+                    let error = |x: &State| match kind {
+                        WatchKind::Altitude => x.altitude_m - watch.value,
+                        WatchKind::Airspeed => x.airspeed_mps - watch.value,
+                        _ => skyfleet::pilot::autopilot::wrap_pi(x.heading_rad - watch.value),
+                    };
+                    let first = trajectory.iter().find(|(t, x)| *t >= watch.after_s && error(x).abs() <= watch.tolerance);
+                    first.map_or(f64::NAN, |(t, _)| *t)
+                }
+            };
+            let result = tracker.watches[index].result;
+            assert_eq!(result.to_bits(), expected.to_bits(), "sample {sample}, watch {index} ({:?}): {result} against {expected}", watch.kind);
+            found[index % 7] += usize::from(result.is_finite());
+        }
+    }
+    // Each kind of watch was exercised: found by some samples, and the later altitude by not all.
+    let samples = trackers.len() * 11;
+    assert!(found[0] > 0 && found[1] > 0 && found[1] < samples && found[3] > 0 && found[4] > 0, "{found:?} of {samples}");
+    assert_eq!(found[2], 0, "a NaN target is never reached");
+}
+
+/// Airspeed of the fleet's trim (its aircraft disperse about it).
+fn fleet_speed(model: &FlightModel) -> f64 {
+    closed_form_level_trim(model, 9000.0, SpeedSpec::Mach(0.7)).unwrap().state.airspeed_mps
+}
+
 /// A dispersed study's trackers evaluate the model with the constants the Step pass kept for
 /// their batch (every sample its own model). They still end with the bits of one-by-one
 /// updates, the airspeed-target watch (which reads the air out of the lanes) included.
