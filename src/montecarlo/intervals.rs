@@ -18,13 +18,13 @@
 //! `statrs` 0.19's beta quantile never returns for Beta(10⁷, 2) (one failure in 10⁷
 //! samples), and its regularised incomplete beta, a 140-term continued fraction, loses
 //! accuracy once both parameters are large. Student's t quantile is `statrs`'s below 1000
-//! degrees of freedom (checked against tables) and the Cornish–Fisher expansion above, where
-//! `statrs`'s drifts (1.95985 instead of 1.959966 at 10⁶).
+//! degrees of freedom (ported onto the maths seam: [`students_t_quantile`]; checked against
+//! tables) and the Cornish–Fisher expansion above, where `statrs`'s drifts (1.95985 instead
+//! of 1.959966 at 10⁶).
 
 use serde::Serialize;
-use statrs::distribution::{ContinuousCDF, StudentsT};
-
 use super::normal_quantile::normal_quantile;
+use super::students_t_quantile::students_t_quantile;
 use super::stats::{PERCENTILES, Statistics};
 
 /// Confidence of the intervals in `summary.json` and the table (two-sided).
@@ -89,7 +89,7 @@ pub fn mean_interval(mean: f64, std: f64, count: usize, confidence: f64) -> [f64
 pub fn t_quantile(freedom: usize, confidence: f64) -> f64 {
     let u = 0.5 + 0.5 * confidence;
     if freedom < 1000 {
-        return StudentsT::new(0.0, 1.0, freedom as f64).map_or(f64::NAN, |t| t.inverse_cdf(u));
+        return students_t_quantile(freedom as f64, u);
     }
     // Cornish–Fisher (Abramowitz & Stegun 26.7.5): t = z + g₁/ν + g₂/ν² + g₃/ν³ + g₄/ν⁴; the
     // next term is below 10⁻¹⁵ from ν = 1000 on.

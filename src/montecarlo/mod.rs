@@ -34,6 +34,7 @@ pub mod files;
 pub mod outcomes;
 pub mod intervals;
 pub mod normal_quantile;
+pub mod students_t_quantile;
 pub mod paths;
 pub mod plots;
 pub mod requirements;
