@@ -23,6 +23,7 @@
 //! of 1.959966 at 10⁶).
 
 use serde::Serialize;
+
 use super::normal_quantile::normal_quantile;
 use super::students_t_quantile::students_t_quantile;
 use super::stats::{PERCENTILES, Statistics};

@@ -7,8 +7,9 @@
 //! regularised incomplete beta as its continued fraction and ln Γ by Lanczos' approximation
 //! (`src/function/gamma.rs`). Unchanged but for its logarithms, exponentials and powers,
 //! which here are the maths seam's ([`crate::maths`]) instead of the platform libm's:
-//! glibc's run other code on a CPU with FMA than on one without, and `summary.json` must
-//! not depend on the machine (tests/suite/platform_maths.rs).
+//! glibc runs other code for them on a CPU with FMA than on one without, other libms round
+//! differently again, and `summary.json` must not depend on the machine
+//! (tests/suite/platform_maths.rs).
 
 use crate::maths::{exp, ln, pow};
 

@@ -369,7 +369,7 @@ fn trackers_find_every_first_time_and_extreme_of_the_trajectory() {
         let step_end_s = (step_index + 1) as f64 * 0.01;
         for ((tracker, (x, u, h)), trajectory) in trackers.iter_mut().zip(fleet.iter_mut()).zip(&mut trajectories) {
             let was_flying = h.status == FlightStatus::Flying;
-            step::advance(&model, Integrator::Rk4, 0.01, step_end_s - 0.01, x, u, h);
+            step::advance(&model, Integrator::Rk4, 0.01, step_index as f64 * 0.01, x, u, h);
             tracker.update(&model, x, u, h, step_end_s, step_index % 7 == 0);
             if was_flying {
                 trajectory.push((if h.status == FlightStatus::Flying { step_end_s } else { h.status_time_s.min(step_end_s) }, *x));
