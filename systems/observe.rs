@@ -98,6 +98,14 @@ pub fn block_outputs(model: &FlightModel, x: &State, u: &Controls) -> BlockOutpu
     }
 }
 
+/// [`block_outputs`] of each listed aircraft (the recorder's watch list), in lanes: `out[i]`
+/// gets the bits of `block_outputs(rows[i])`, whatever the instruction set.
+pub fn listed_block_outputs(rows: &[(&FlightModel, &State, &Controls)], out: &mut Vec<Option<BlockOutputs>>) {
+    out.clear();
+    out.resize(rows.len(), None);
+    batch::compute_rows(InstructionSet::detected(), &ListedRows { rows }, 0, out);
+}
+
 /// [`ObserveSet::Environment`](crate::schedule::ObserveSet), in lanes on the pool.
 pub fn observe_environment(models: Res<ModelTable>, workers: Res<WorkerPool>, mut query: Query<(&FlightState, &Aircraft, &mut EnvironmentOut)>) {
     for (states, aircraft, mut out) in query.contiguous_iter_mut().expect("fleet components use table storage") {
@@ -233,6 +241,43 @@ impl RowKernel for PropulsionRows<'_> {
         let x = self.rows.states(first_row);
         let outputs = model.propulsion_block(&x, &flight_environments(self.environment, first_row));
         std::array::from_fn(|lane| PropulsionOut(outputs.lane(lane)))
+    }
+}
+
+/// Listed aircraft, each with its model, x and u: every block of each.
+struct ListedRows<'a, 'r> {
+    rows: &'a [(&'r FlightModel, &'r State, &'r Controls)],
+}
+
+impl RowKernel for ListedRows<'_, '_> {
+    type Out = Option<BlockOutputs>;
+    #[inline(always)]
+    fn model(&self, row: usize) -> &FlightModel {
+        self.rows[row].0
+    }
+    fn one(&self, row: usize) -> Option<BlockOutputs> {
+        let (model, x, u) = self.rows[row];
+        Some(block_outputs(model, x, u))
+    }
+    /// The blocks in the bridges' order, each reading the environment as rebuilt from its
+    /// outputs (as [`aerodynamics_outputs`] and [`propulsion_outputs`] do).
+    #[inline(always)]
+    fn batch(&self, model: &FlightModel<F64s>, first_row: usize) -> [Option<BlockOutputs>; LANES] {
+        let rows = &self.rows[first_row..first_row + LANES];
+        let x = State::gather(std::array::from_fn(|lane| rows[lane].1));
+        let u = Controls::gather(std::array::from_fn(|lane| rows[lane].2));
+        let (outputs, speeds) = environment_and_airspeeds(model, &x);
+        let environment: [EnvironmentOut; LANES] = std::array::from_fn(|lane| EnvironmentOut::new(&outputs.lane(lane), &speeds.lane(lane)));
+        let read_environment = flight_environments(&environment, 0);
+        let (aero, alpha_dot_radps) = aerodynamics_at(model, &x, &u, &read_environment);
+        let propulsion = model.propulsion_block(&x, &read_environment);
+        std::array::from_fn(|lane| {
+            Some(BlockOutputs {
+                environment: environment[lane],
+                aero: aero_out(&aero.lane(lane), alpha_dot_radps.lane(lane)),
+                propulsion: PropulsionOut(propulsion.lane(lane)),
+            })
+        })
     }
 }
 

@@ -36,7 +36,7 @@ pub struct BenchArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
-    /// Also time the same run recorded to this MCAP file (fleet 10 Hz, first 16 aircraft at
+    /// Also time the same run recorded to this MCAP file (fleet 10 Hz, poses 2 Hz, first 16 aircraft at
     /// 50 Hz) and report the logging overhead and bytes per aircraft-sample.
     #[arg(long)]
     record: Option<PathBuf>,

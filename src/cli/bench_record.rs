@@ -1,5 +1,6 @@
 //! The logging-cost part of `skyfleet bench --record FILE`: the same fleet and steps as the
-//! unrecorded ECS run, recorded at fleet 10 Hz and watch list (first 16) 50 Hz; the timed
+//! unrecorded ECS run, recorded at fleet 10 Hz (poses at the default 2 Hz) and watch list
+//! (first 16) 50 Hz; the timed
 //! span includes finishing the file.
 
 use std::path::Path;
@@ -29,6 +30,8 @@ pub struct RecordedTiming {
     pub unrecorded_process_cpu_s: f64,
     pub recorded_process_cpu_s: f64,
     pub summary: RecordingSummary,
+    /// The rate `/fleet/poses` was recorded at, Hz.
+    pub pose_rate_hz: f64,
 }
 
 /// Wall and process CPU seconds of one timed run (the simulation runs on the fleet's
@@ -99,6 +102,7 @@ pub fn time_recorded(run: &BenchRun<'_>, path: &Path) -> Result<RecordedTiming, 
         unrecorded_process_cpu_s: pick(&unrecorded, |c| c.process_cpu_s),
         recorded_process_cpu_s: pick(&recorded, |c| c.process_cpu_s),
         summary,
+        pose_rate_hz: bench_plan(run.dt_s)?.pose_rate_hz(run.dt_s),
     })
 }
 
@@ -113,7 +117,7 @@ fn remove_recording(summary: &RecordingSummary) -> Result<(), CliError> {
 /// One timed run, recorded to `path` if given.
 fn time_one(run: &BenchRun<'_>, path: Option<&Path>) -> Result<(Cost, Option<RecordingSummary>), CliError> {
     let input = |e: &dyn std::fmt::Display| CliError::input(e.to_string());
-    let plan = RecordingPlan::new(run.dt_s, BENCH_FLEET_RATE_HZ, BENCH_WATCH_RATE_HZ, 1.0).map_err(|e| input(&e))?;
+    let plan = bench_plan(run.dt_s)?;
     let unobserved = FleetConfig { dt_s: run.dt_s, integrator: run.integrator, threads: run.threads, ..FleetConfig::default() };
     let config = if path.is_some() { plan.observing(unobserved) } else { unobserved };
     let mut engine = Fleet::new(config).map_err(|e| input(&e))?;
@@ -140,6 +144,11 @@ fn time_one(run: &BenchRun<'_>, path: Option<&Path>) -> Result<(Cost, Option<Rec
     Ok((meter.finish(), Some(summary)))
 }
 
+/// The benchmark's recording plan (poses at their default rate).
+fn bench_plan(dt_s: f64) -> Result<RecordingPlan, CliError> {
+    RecordingPlan::new(dt_s, BENCH_FLEET_RATE_HZ, BENCH_WATCH_RATE_HZ, 1.0).map_err(|e| CliError::input(e.to_string()))
+}
+
 /// Prints the recorded runs beside the unrecorded ones.
 pub fn report(recorded: &RecordedTiming, aircraft: usize, steps: u64, json: bool) {
     let (unrecorded_s, recorded_s) = (recorded.unrecorded_s, recorded.recorded_s);
@@ -157,6 +166,7 @@ pub fn report(recorded: &RecordedTiming, aircraft: usize, steps: u64, json: bool
             "process_cpu_s": [recorded.unrecorded_process_cpu_s, recorded.recorded_process_cpu_s],
             "process_cpu_overhead_percent": process_cpu_percent,
             "overhead_percent": overhead_percent,
+            "pose_rate_hz": recorded.pose_rate_hz,
             "bytes": summary.bytes,
             "messages": summary.totals.messages,
             "aircraft_samples": summary.totals.aircraft_samples,
@@ -166,8 +176,9 @@ pub fn report(recorded: &RecordedTiming, aircraft: usize, steps: u64, json: bool
         return;
     }
     println!(
-        "recorded   : {:>7.2} M aircraft-steps/s  fleet {BENCH_FLEET_RATE_HZ} Hz, watch {BENCH_WATCH_RATE_HZ} Hz → {}",
+        "recorded   : {:>7.2} M aircraft-steps/s  fleet {BENCH_FLEET_RATE_HZ} Hz (poses {} Hz), watch {BENCH_WATCH_RATE_HZ} Hz → {}",
         aircraft_steps / recorded_s / 1e6,
+        recorded.pose_rate_hz,
         summary.path.display()
     );
     println!(

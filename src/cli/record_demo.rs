@@ -30,9 +30,13 @@ pub struct RecordDemoArgs {
     dt: f64,
     #[arg(long, default_value_t = 1)]
     threads: usize,
-    /// Fleet-wide topics, Hz.
+    /// Fleet snapshot (`/fleet/state`), Hz.
     #[arg(long, default_value_t = 10.0)]
     fleet_rate: f64,
+    /// Fleet-wide 3D topic (`/fleet/poses`), Hz: the fleet rate divided by a whole number,
+    /// or 0 (default: 2 Hz, or the nearest slower such rate).
+    #[arg(long)]
+    pose_rate: Option<f64>,
     /// Watch-list topics, Hz.
     #[arg(long, default_value_t = 50.0)]
     watch_rate: f64,
@@ -111,6 +115,7 @@ fn recording_config(args: &RecordDemoArgs) -> Result<RecordingConfig, CliError> 
     config.start_epoch_ns = epoch::parse_utc_ns(&args.start).map_err(CliError::input)?;
     config.fleet_rate_hz = args.fleet_rate;
     config.watch_rate_hz = args.watch_rate;
+    config.pose_rate_hz = args.pose_rate;
     config.watch_list = (0..args.watch.min(args.aircraft as u32)).collect();
     config.origin_latitude_deg = args.origin_lat;
     config.origin_longitude_deg = args.origin_lon;

@@ -16,7 +16,6 @@ use mcap::read::MessageStream;
 use prost::Message;
 
 use super::schema::Event;
-use super::snapshot::RecordingPlan;
 use super::{Attachment, RecordError, RecordingConfig, RecordingSummary, geo, layout, topics, writer};
 use crate::model::input_file::{MAX_RECORDING_BYTES, read_bytes};
 
@@ -68,6 +67,7 @@ impl Part {
         config.start_epoch_ns = self.start_epoch_ns()?;
         config.fleet_rate_hz = self.number("fleet_rate_hz")?;
         config.watch_rate_hz = self.number("watch_rate_hz")?;
+        config.pose_rate_hz = self.metadata.contains_key("pose_rate_hz").then(|| self.number("pose_rate_hz")).transpose()?;
         config.flush_interval_s = self.number("flush_interval_s")?;
         config.origin_latitude_deg = self.number("origin_latitude_deg")?;
         config.origin_longitude_deg = self.number("origin_longitude_deg")?;
@@ -124,7 +124,7 @@ pub fn merge_recordings(parts: &[PathBuf], out: &Path) -> Result<RecordingSummar
         )));
     }
     let config = first.config(out)?;
-    let plan = RecordingPlan::new(first.number("dt_s")?, config.fleet_rate_hz, config.watch_rate_hz, config.flush_interval_s)?;
+    let plan = config.plan(first.number("dt_s")?)?;
     let dt_ns = first.number("dt_s")? * 1e9;
     let origin = geo::GeoOrigin::new(config.origin_latitude_deg, config.origin_longitude_deg)
         .ok_or_else(|| RecordError::Config(format!("{}: origin out of range", first.path.display())))?;

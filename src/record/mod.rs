@@ -110,6 +110,9 @@ pub struct RecordingConfig {
     pub fleet_rate_hz: f64,
     /// Watch-list topics, Hz (0: off). 1/rate must be a whole number of steps.
     pub watch_rate_hz: f64,
+    /// The fleet-wide 3D topic `/fleet/poses`, Hz (0: off): the fleet rate divided by a whole
+    /// number. `None`: [`snapshot::DEFAULT_POSE_RATE_HZ`] or the nearest slower such rate.
+    pub pose_rate_hz: Option<f64>,
     /// Aircraft ids with their own map, 3D and state topics.
     pub watch_list: Vec<u32>,
     /// Scene origin (e = n = 0) on WGS-84, degrees.
@@ -142,7 +145,7 @@ pub struct RecordedIds {
 }
 
 impl RecordingConfig {
-    /// Defaults: start 2025-01-01T00:00:00Z, fleet 10 Hz, watch 50 Hz, empty watch list,
+    /// Defaults: start 2025-01-01T00:00:00Z, fleet 10 Hz (poses 2 Hz), watch 50 Hz, empty watch list,
     /// origin (0°, 0°), flush every simulated second.
     pub fn new(path: impl Into<PathBuf>) -> Self {
         RecordingConfig {
@@ -150,6 +153,7 @@ impl RecordingConfig {
             start_epoch_ns: epoch::DEFAULT_START_NS,
             fleet_rate_hz: 10.0,
             watch_rate_hz: 50.0,
+            pose_rate_hz: None,
             watch_list: Vec::new(),
             origin_latitude_deg: 0.0,
             origin_longitude_deg: 0.0,
@@ -158,6 +162,11 @@ impl RecordingConfig {
             attachments: Vec::new(),
             recorded_ids: None,
         }
+    }
+
+    /// The ticks this recording logs at, for a fleet stepping at `dt_s`.
+    pub fn plan(&self, dt_s: f64) -> Result<RecordingPlan, RecordError> {
+        RecordingPlan::new(dt_s, self.fleet_rate_hz, self.watch_rate_hz, self.flush_interval_s)?.with_pose_rate(self.pose_rate_hz, dt_s)
     }
 }
 
@@ -247,7 +256,7 @@ pub fn part_path(path: &Path) -> PathBuf {
 /// output systems to the fleet's schedule.
 pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingHandle, RecordError> {
     let clock = *fleet.world_mut().resource::<SimClock>();
-    let plan = RecordingPlan::new(clock.dt_s, config.fleet_rate_hz, config.watch_rate_hz, config.flush_interval_s)?;
+    let plan = config.plan(clock.dt_s)?;
     check_config(&plan, &clock, config, fleet.len())?;
     let recorded_count = config.recorded_ids.as_ref().map_or(fleet.len() as u64, |ids| ids.count);
     let origin = geo::GeoOrigin::new(config.origin_latitude_deg, config.origin_longitude_deg).ok_or_else(|| {
@@ -260,7 +269,7 @@ pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingH
     let event_ids = config.recorded_ids.as_ref().map(|_| watched.iter().map(|w| (w.fleet_id, w.id)).collect());
     let part = part_path(&config.path);
     let file = std::fs::File::create(&part).map_err(|e| RecordError::io(format!("cannot create {}", part.display()), e))?;
-    let metadata = recording_metadata(config, &clock, recorded_count);
+    let metadata = recording_metadata(config, &clock, &plan, recorded_count);
     let writer = writer::open(file, config, origin, metadata)?;
     let (make_sender, frames) = handover::frame_queue(FRAME_QUEUE, handover::WRITER_NAP);
     let (recycle, free) = mpsc::sync_channel(FRAME_QUEUE + 2);
@@ -341,7 +350,7 @@ fn watched_aircraft(fleet: &mut Fleet, config: &RecordingConfig) -> Result<Vec<r
 
 /// The metadata record: the caller's entries plus what the recorder knows (`aircraft`: the
 /// number of aircraft the recording describes).
-fn recording_metadata(config: &RecordingConfig, clock: &SimClock, aircraft: u64) -> BTreeMap<String, String> {
+fn recording_metadata(config: &RecordingConfig, clock: &SimClock, plan: &RecordingPlan, aircraft: u64) -> BTreeMap<String, String> {
     let mut metadata = config.metadata.clone();
     let watch: Vec<String> = config.watch_list.iter().map(u32::to_string).collect();
     let facts = [
@@ -352,6 +361,7 @@ fn recording_metadata(config: &RecordingConfig, clock: &SimClock, aircraft: u64)
         ("start_epoch", epoch::format_utc(config.start_epoch_ns)),
         ("fleet_rate_hz", config.fleet_rate_hz.to_string()),
         ("watch_rate_hz", config.watch_rate_hz.to_string()),
+        ("pose_rate_hz", plan.pose_rate_hz(clock.dt_s).to_string()),
         ("flush_interval_s", config.flush_interval_s.to_string()),
         ("watch_list", watch.join(",")),
         ("origin_latitude_deg", config.origin_latitude_deg.to_string()),

@@ -1,14 +1,15 @@
 //! The recorder as an engine plugin ([`RecorderPlugin`]): its systems copy the logged
 //! instant into a recycled [`Frame`] and hand it to the writer thread over a bounded
-//! channel; they never do I/O, and after warm-up they allocate nothing.
+//! channel; they never do I/O, and after warm-up they allocate only the watch tick's two
+//! short lists of references (one entry per watched aircraft).
 //!
 //! - [`sample_watch`] (Observe set, on watch ticks): the watch list's full state at t_k
-//!   with its Table 1.2 outputs, through the engine's own block bridges
-//!   (`systems::observe::block_outputs`) for these few aircraft only (so the fleet need not
-//!   observe at the watch rate).
+//!   with its Table 1.2 outputs, computed in lanes for these few aircraft only
+//!   (`systems::observe::listed_block_outputs`: the bits of the engine's block bridges), so
+//!   the fleet need not observe at the watch rate.
 //! - [`record_output`] (Output set, before `advance_clock`, every tick): the fleet-wide
-//!   snapshot from the observed outputs on fleet ticks, the tick's new events, the flush flag;
-//!   sends the frame.
+//!   snapshot from the observed outputs on fleet ticks (marked to be drawn on pose ticks), the
+//!   tick's new events, the flush flag; sends the frame.
 
 use std::collections::HashMap;
 use std::sync::Mutex;
@@ -21,7 +22,7 @@ use super::handover::{FrameSender, ToWriter};
 use super::{Frame, RecordingPlan, WatchSample};
 use crate::model::{Controls, FlightModel, State};
 use crate::step::Health;
-use crate::systems::observe::{BlockOutputs, block_outputs};
+use crate::systems::observe::{BlockOutputs, block_outputs, listed_block_outputs as block_outputs_in_lanes};
 use crate::systems::pilots::EarlyControlReads;
 use crate::systems::schedule::advance_clock;
 use crate::systems::*;
@@ -49,6 +50,8 @@ pub struct Recorder {
     /// The frame of the current tick, if one was started.
     frame: Option<Box<Frame>>,
     watch: Vec<Watched>,
+    /// The watch list's block outputs of the tick (reused).
+    watch_outputs: Vec<Option<BlockOutputs>>,
     /// With recorded ids ([`super::RecordedIds`]): fleet id → recorded id of the watched
     /// aircraft, whose events alone are recorded. `None`: every event, by fleet id.
     event_ids: Option<HashMap<u32, u32>>,
@@ -67,7 +70,7 @@ impl Recorder {
         event_ids: Option<HashMap<u32, u32>>,
         fleet_size: usize,
     ) -> Self {
-        Recorder { plan, sender: Some(sender), free: Mutex::new(free), frame: None, watch, event_ids, fleet_size, dropped_frames: 0 }
+        Recorder { plan, sender: Some(sender), free: Mutex::new(free), frame: None, watch, watch_outputs: Vec::new(), event_ids, fleet_size, dropped_frames: 0 }
     }
 
     /// True while the writer thread accepts frames.
@@ -105,7 +108,8 @@ impl Recorder {
     }
 }
 
-/// Watch ticks only: samples each watched aircraft at t_k (before the step).
+/// Watch ticks only: samples each watched aircraft at t_k (before the step), its block
+/// outputs computed in lanes for the whole watch list.
 pub fn sample_watch(
     clock: Res<SimClock>,
     models: Res<ModelTable>,
@@ -117,14 +121,25 @@ pub fn sample_watch(
     }
     let recorder = &mut *recorder;
     let watch = std::mem::take(&mut recorder.watch);
+    let mut outputs = std::mem::take(&mut recorder.watch_outputs);
+    let rows: Vec<_> = watch
+        .iter()
+        .filter_map(|watched| {
+            let (aircraft, state, controls, status) = query.get(watched.entity).ok()?;
+            let model = models.0.get(aircraft.model.0 as usize)?;
+            Some((watched, model, &state.0, &controls.0, &status.health))
+        })
+        .collect();
+    let blocks: Vec<_> = rows.iter().map(|&(_, model, x, u, _)| (model, x, u)).collect();
+    block_outputs_in_lanes(&blocks, &mut outputs);
     let frame = recorder.frame(&clock);
-    for watched in &watch {
-        let Ok((aircraft, state, controls, status)) = query.get(watched.entity) else { continue };
-        let Some(model) = models.0.get(aircraft.model.0 as usize) else { continue };
-        let sample = watch_state(model, &clock, watched.id, &state.0, &controls.0, &status.health);
+    for (&(watched, _, x, u, health), blocks) in rows.iter().zip(&outputs) {
+        let Some(blocks) = blocks else { continue };
+        let sample = watch_state_of(blocks, &clock, watched.id, x, u, health);
         frame.watch.push(WatchSample { slot: watched.slot, state: sample });
     }
     recorder.watch = watch;
+    recorder.watch_outputs = outputs;
 }
 
 /// Every tick: adds the fleet snapshot (fleet ticks), the new events and the flush flag to
@@ -144,12 +159,13 @@ pub fn record_output(
         recorder.frame = None;
         return;
     }
-    let fleet_size = recorder.fleet_size;
+    let (fleet_size, plan) = (recorder.fleet_size, recorder.plan);
     let event_ids = recorder.event_ids.take();
     let frame = recorder.frame(&clock);
     if fleet_tick {
         fill_fleet_state(&mut frame.fleet, fleet_size, &clock, query.iter());
         frame.has_fleet = true;
+        frame.has_poses = plan.is_pose_tick(step);
     }
     match &event_ids {
         None => frame.events.extend_from_slice(new_events),
@@ -224,7 +240,12 @@ fn resize_columns(fleet: &mut FleetState, len: usize) {
 /// the air data of 1.75–1.79), Aerodynamics (1.38–1.74) and Propulsion (1.18–1.37) block
 /// outputs, computed by the same bridges as the fleet's Observe sets.
 pub fn watch_state(model: &FlightModel, clock: &SimClock, id: u32, x: &State, u: &Controls, health: &Health) -> AircraftState {
-    let BlockOutputs { environment, aero, propulsion: PropulsionOut(propulsion) } = block_outputs(model, x, u);
+    watch_state_of(&block_outputs(model, x, u), clock, id, x, u, health)
+}
+
+/// [`watch_state`] from the aircraft's block outputs.
+fn watch_state_of(blocks: &BlockOutputs, clock: &SimClock, id: u32, x: &State, u: &Controls, health: &Health) -> AircraftState {
+    let BlockOutputs { environment, aero, propulsion: PropulsionOut(propulsion) } = *blocks;
     let outputs = environment.to_outputs();
     let atmosphere = &outputs.atmosphere;
     AircraftState {

@@ -4,7 +4,6 @@
 
 use std::path::PathBuf;
 
-use super::snapshot::RecordingPlan;
 use super::{Attachment, RecordingConfig, default_watch_list};
 use crate::scene::{GroupSetup, Scene};
 use crate::systems::{Fleet, spawn};
@@ -19,6 +18,7 @@ pub fn scene_recording(scene: &Scene, path: PathBuf) -> Result<RecordingConfig, 
     config.start_epoch_ns = scene.start_epoch_ns;
     config.fleet_rate_hz = output.fleet_rate_hz;
     config.watch_rate_hz = output.watch_rate_hz;
+    config.pose_rate_hz = output.pose_rate_hz;
     config.watch_list = output.watch.clone().unwrap_or_else(|| default_watch_list(scene.aircraft_count()));
     config.origin_latitude_deg = output.origin_latitude_deg;
     config.origin_longitude_deg = output.origin_longitude_deg;
@@ -38,9 +38,7 @@ pub fn scene_recording(scene: &Scene, path: PathBuf) -> Result<RecordingConfig, 
 pub fn scene_fleet(scene: &Scene, groups: &[GroupSetup], recording: Option<&RecordingConfig>) -> Result<Fleet, String> {
     let simulation = &scene.file.simulation;
     let config = match recording {
-        Some(config) => RecordingPlan::new(simulation.dt_s, config.fleet_rate_hz, config.watch_rate_hz, config.flush_interval_s)
-            .map_err(|e| format!("[output]: {e}"))?
-            .observing(spawn::fleet_config(scene)),
+        Some(config) => config.plan(simulation.dt_s).map_err(|e| format!("[output]: {e}"))?.observing(spawn::fleet_config(scene)),
         None => spawn::fleet_config(scene),
     };
     spawn::scene_fleet(config, groups).map_err(|e| e.to_string())

@@ -246,7 +246,7 @@ impl RecordWriter {
     fn write_frame(&mut self, frame: &Frame) -> Result<(), RecordError> {
         let log_time_ns = self.log_time_ns(frame.time_s);
         if frame.has_fleet {
-            self.write_fleet(&frame.fleet, log_time_ns)?;
+            self.write_fleet(&frame.fleet, frame.has_poses, log_time_ns)?;
         }
         for sample in &frame.watch {
             self.write_watch(sample, log_time_ns)?;
@@ -283,13 +283,16 @@ impl RecordWriter {
         self.start_epoch_ns.saturating_add((time_s.max(0.0) * 1e9).round() as u64)
     }
 
-    fn write_fleet(&mut self, fleet: &FleetState, log_time_ns: u64) -> Result<(), RecordError> {
+    /// The fleet snapshot on `/fleet/state`, and drawn on `/fleet/poses` if `with_poses`.
+    fn write_fleet(&mut self, fleet: &FleetState, with_poses: bool, log_time_ns: u64) -> Result<(), RecordError> {
         self.sink.write_with(self.channels.fleet_state, log_time_ns, log_time_ns, |buffer| wire::put_fleet_state(buffer, fleet))?;
-        let stamp = timestamp(log_time_ns);
-        let stamp = (stamp.sec(), stamp.nsec());
-        self.sink.write_with(self.channels.fleet_poses, log_time_ns, log_time_ns, |buffer| {
-            wire::put_fleet_poses(buffer, fleet, stamp, topics::LOCAL_FRAME)
-        })?;
+        if with_poses {
+            let stamp = timestamp(log_time_ns);
+            let stamp = (stamp.sec(), stamp.nsec());
+            self.sink.write_with(self.channels.fleet_poses, log_time_ns, log_time_ns, |buffer| {
+                wire::put_fleet_poses(buffer, fleet, stamp, topics::LOCAL_FRAME)
+            })?;
+        }
         self.sink.totals.fleet_samples += 1;
         self.sink.totals.aircraft_samples += fleet.len() as u64;
         Ok(())

@@ -125,7 +125,8 @@ fn inspect_and_recover_stream_a_recording_larger_than_their_memory() {
     const LIMIT: u64 = 64 << 20;
     let folder = out_dir("io-faults", "large");
     let recording = folder.join("large.mcap");
-    skyfleet_ok(&["record-demo", "--aircraft", "4000", "--seconds", "30", "--out", recording.to_str().unwrap()]);
+    // Poses at every snapshot (10 Hz) make the file larger than the limit.
+    skyfleet_ok(&["record-demo", "--aircraft", "4000", "--seconds", "30", "--pose-rate", "10", "--out", recording.to_str().unwrap()]);
     let size = std::fs::metadata(&recording).unwrap().len();
     assert!(size > LIMIT, "{size} bytes: the recording must exceed the limit");
     let inspected = skyfleet_limited(LIMIT, &["inspect", "--json", recording.to_str().unwrap()]);

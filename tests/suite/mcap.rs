@@ -139,7 +139,7 @@ fn every_message_decodes_with_its_schema_and_the_file_is_complete() {
     assert_eq!(messages.first().map(|m| m.1), Some(start_ns), "log time starts at the scene epoch");
     let count = |topic: &str| messages.iter().filter(|m| m.0 == topic).count();
     assert_eq!(count(topics::FLEET_STATE), 50);
-    assert_eq!(count(topics::FLEET_POSES), 50);
+    assert_eq!(count(topics::FLEET_POSES), 10, "the fleet drawn at the default 2 Hz");
     assert_eq!(count("/aircraft/0000/fix"), 250);
     assert_eq!(count("/aircraft/0003/transform"), 250);
     assert_eq!(count("/aircraft/0002/state"), 250);
@@ -152,6 +152,12 @@ fn every_message_decodes_with_its_schema_and_the_file_is_complete() {
                 assert!(message.has_field_by_name("color"), "{topic}: a LocationFix needs a colour for Rerun");
                 let latitude = f64_field(message, "latitude");
                 assert!((45.9..46.1).contains(&latitude), "{topic}: latitude {latitude}");
+            }
+            "foxglove.PosesInFrame" => {
+                assert_eq!((log_time - start_ns) % 500_000_000, 0, "{topic}: poses at t = 0, 0.5, 1, … s");
+                assert_eq!(field(message, "poses").as_list().unwrap().len(), 12);
+                let snapshot = messages.iter().any(|m| m.0 == topics::FLEET_STATE && m.1 == *log_time);
+                assert!(snapshot, "{topic}: drawn from the fleet snapshot of its tick");
             }
             "skyfleet.FleetState" => {
                 let ids = field(message, "id");

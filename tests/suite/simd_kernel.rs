@@ -530,3 +530,24 @@ fn observations_in_lanes_on_the_pool_give_every_aircraft_its_bridges_bits() {
         assert!(mach > 0.6 && mach < 0.8, "observed Mach {mach}");
     }
 }
+
+#[test]
+fn a_watch_list_in_lanes_gets_every_aircraft_its_bridges_bits() {
+    use skyfleet::systems::observe::{block_outputs, listed_block_outputs};
+    let models = mixed_models();
+    // 45 aircraft with the special ones (NaN airspeed, landed, stratosphere), models mixed
+    // within batches, in an order that is not the fleet's: two whole batches and a remainder.
+    let aircraft = fleet(&models[0]);
+    let order: Vec<usize> = (0..aircraft.len()).map(|i| (i * 17) % aircraft.len()).collect();
+    let rows: Vec<_> = order.iter().map(|&i| (&models[[0, 1, 0, 2, 3, 1][i % 6]], &aircraft[i].0, &aircraft[i].1)).collect();
+    let mut outputs = vec![None; 3];
+    for count in [rows.len(), 16, 5, 0] {
+        listed_block_outputs(&rows[..count], &mut outputs);
+        assert_eq!(outputs.len(), count);
+        for (index, ((model, x, u), lanes)) in rows.iter().zip(&outputs).enumerate() {
+            let expected = block_outputs(model, x, u);
+            assert_eq!(format!("{:?}", lanes.expect("every listed aircraft")), format!("{expected:?}"), "aircraft {index} of {count}");
+        }
+    }
+    assert!(outputs.is_empty());
+}

@@ -269,6 +269,10 @@ pub struct Output {
     pub fleet_rate_hz: f64,
     #[serde(default = "default_watch_rate")]
     pub watch_rate_hz: f64,
+    /// The fleet-wide 3D topic `/fleet/poses`, Hz: `fleet_rate_hz` divided by a whole number,
+    /// or 0 (off). Default: 2 Hz, or the nearest slower such rate.
+    #[serde(default)]
+    pub pose_rate_hz: Option<f64>,
     /// Aircraft ids recorded in full (default: the first 16).
     #[serde(default)]
     pub watch: Option<Vec<u32>>,
@@ -284,6 +288,7 @@ impl Default for Output {
             mcap: None,
             fleet_rate_hz: default_fleet_rate(),
             watch_rate_hz: default_watch_rate(),
+            pose_rate_hz: None,
             watch: None,
             origin_latitude_deg: default_latitude(),
             origin_longitude_deg: default_longitude(),

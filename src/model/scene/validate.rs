@@ -33,6 +33,20 @@ fn output_rate(at: &KeyPath, rate_hz: f64, dt_s: f64) -> Result<(), Invalid> {
     Ok(())
 }
 
+/// `pose_rate_hz`: 0 (off) or `fleet_rate_hz` divided by a whole number (the poses are
+/// drawn from fleet snapshots), after `fleet_rate_hz` itself passed.
+fn pose_rate(at: &KeyPath, rate_hz: f64, fleet_rate_hz: f64, dt_s: f64) -> Result<(), Invalid> {
+    if rate_hz == 0.0 {
+        return Ok(());
+    }
+    output_rate(at, rate_hz, dt_s)?;
+    let (pose_steps, fleet_steps) = (steps_per_sample(rate_hz, dt_s), steps_per_sample(fleet_rate_hz, dt_s));
+    match pose_steps.zip(fleet_steps) {
+        Some((pose, fleet)) if pose.is_multiple_of(fleet) => Ok(()),
+        _ => Err(invalid(at, format!("{rate_hz} Hz is not fleet_rate_hz = {fleet_rate_hz} Hz divided by a whole number (like {} or {} Hz), nor 0 (off)", fleet_rate_hz / 2.0, fleet_rate_hz / 5.0))),
+    }
+}
+
 fn invalid(at: &KeyPath, reason: impl std::fmt::Display) -> Invalid {
     (at.clone(), format!("{at}: {reason}"))
 }
@@ -226,6 +240,9 @@ fn output(output: &Output, at: &KeyPath, total: usize, simulation: &Simulation) 
             true => (KeyPath::root().key("simulation").key("dt_s"), format!("{message}; {rate_hz} Hz is the default of {at}: set {at}, or a shorter dt_s")),
             false => (at, message),
         })?;
+    }
+    if let Some(rate_hz) = output.pose_rate_hz {
+        pose_rate(&at.key("pose_rate_hz"), rate_hz, output.fleet_rate_hz, simulation.dt_s)?;
     }
     check(&at.key("origin_latitude_deg"), output.origin_latitude_deg, Range::closed(-85.0, 85.0, "deg"))?;
     check(&at.key("origin_longitude_deg"), output.origin_longitude_deg, Range::closed(-180.0, 180.0, "deg"))?;
