@@ -180,7 +180,6 @@ fn every_message_decodes_with_its_schema_and_the_file_is_complete() {
                 assert_eq!(field(message, "kind").as_str(), Some("ground_contact"));
                 assert!(f64_field(message, "time_s") > 0.0);
             }
-            "foxglove.PosesInFrame" => assert_eq!(field(message, "poses").as_list().unwrap().len(), 12),
             "foxglove.FrameTransform" | "foxglove.Log" => {}
             other => panic!("unexpected schema {other} on {topic}"),
         }
