@@ -106,6 +106,8 @@ pub(crate) fn open(
         .compression_level(ZSTD_LEVEL)
         .compression_threads(0);
     let mut mcap = options.create(BufWriter::with_capacity(1 << 20, file))?;
+    // The rate the poses are drawn at (absent in files of older versions, which `merge` reads).
+    let pose_rate_hz = metadata.get("pose_rate_hz").cloned();
     mcap.write_metadata(&mcap::records::Metadata { name: topics::METADATA_NAME.to_string(), metadata })?;
     for attachment in &config.attachments {
         mcap.attach(&mcap::Attachment {
@@ -124,7 +126,7 @@ pub(crate) fn open(
         buffer: Vec::with_capacity(1 << 16),
         totals: WriterTotals::default(),
     };
-    sink.write(channels.log, config.start_epoch_ns, config.start_epoch_ns, &opening_log(config))?;
+    sink.write(channels.log, config.start_epoch_ns, config.start_epoch_ns, &opening_log(config, pose_rate_hz))?;
     Ok(RecordWriter {
         sink,
         channels,
@@ -181,11 +183,16 @@ fn add_foxglove_channel<M: Encode>(mcap: &mut McapFile, topic: &str) -> Result<u
 }
 
 /// The recording's first message, on `/log` at t = 0: what was flown, so the log is never
-/// empty and a viewer's log panel says what the file is.
-fn opening_log(config: &RecordingConfig) -> Log {
+/// empty and a viewer's log panel says what the file is (and why the fleet's 3D view
+/// moves less often than its snapshot).
+fn opening_log(config: &RecordingConfig, pose_rate_hz: Option<String>) -> Log {
     let scene = config.metadata.get("scene").map_or(String::new(), |scene| format!(" of {scene}"));
+    let poses = match pose_rate_hz {
+        Some(rate) if config.fleet_rate_hz > 0.0 => format!(" (in 3D at {rate} Hz)"),
+        _ => String::new(),
+    };
     let message = format!(
-        "skyfleet {} recording{scene}: watch list of {} aircraft at {} Hz, fleet at {} Hz",
+        "skyfleet {} recording{scene}: watch list of {} aircraft at {} Hz, fleet at {} Hz{poses}",
         env!("CARGO_PKG_VERSION"),
         config.watch_list.len(),
         config.watch_rate_hz,

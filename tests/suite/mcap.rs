@@ -145,6 +145,9 @@ fn every_message_decodes_with_its_schema_and_the_file_is_complete() {
     assert_eq!(count("/aircraft/0002/state"), 250);
     assert_eq!(count(topics::EVENTS), 2, "two ground contacts");
     assert_eq!(count(topics::LOG), 3, "the opening line and the two contacts");
+    let opening = messages.iter().find(|m| m.0 == topics::LOG).map(|m| field(&m.2, "message").as_str().unwrap_or_default().to_string());
+    let opening = opening.expect("an opening line");
+    assert!(opening.ends_with("watch list of 4 aircraft at 50 Hz, fleet at 10 Hz (in 3D at 2 Hz)"), "{opening}");
 
     for (topic, log_time, message, _) in &messages {
         match message.descriptor().full_name() {
