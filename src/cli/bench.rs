@@ -36,8 +36,8 @@ pub struct BenchArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
-    /// Also time the same run recorded to this MCAP file (fleet 10 Hz, poses 2 Hz, first 16 aircraft at
-    /// 50 Hz) and report the logging overhead and bytes per aircraft-sample.
+    /// Also time the same run recorded to this MCAP file (fleet 10 Hz, poses 2 Hz, first 16
+    /// aircraft at 50 Hz) and report the logging overhead and bytes per aircraft-sample.
     #[arg(long)]
     record: Option<PathBuf>,
     /// Time the engine on this scene's fleet instead: its aircraft, initial conditions,

@@ -1,7 +1,6 @@
 //! The logging-cost part of `skyfleet bench --record FILE`: the same fleet and steps as the
 //! unrecorded ECS run, recorded at fleet 10 Hz (poses at the default 2 Hz) and watch list
-//! (first 16) 50 Hz; the timed
-//! span includes finishing the file.
+//! (first 16) 50 Hz; the timed span includes finishing the file.
 
 use std::path::Path;
 use std::time::Instant;

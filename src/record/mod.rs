@@ -145,8 +145,8 @@ pub struct RecordedIds {
 }
 
 impl RecordingConfig {
-    /// Defaults: start 2025-01-01T00:00:00Z, fleet 10 Hz (poses 2 Hz), watch 50 Hz, empty watch list,
-    /// origin (0°, 0°), flush every simulated second.
+    /// Defaults: start 2025-01-01T00:00:00Z, fleet 10 Hz (poses 2 Hz), watch 50 Hz, empty
+    /// watch list, origin (0°, 0°), flush every simulated second.
     pub fn new(path: impl Into<PathBuf>) -> Self {
         RecordingConfig {
             path: path.into(),

@@ -187,9 +187,11 @@ fn add_foxglove_channel<M: Encode>(mcap: &mut McapFile, topic: &str) -> Result<u
 /// moves less often than its snapshot).
 fn opening_log(config: &RecordingConfig, pose_rate_hz: Option<String>) -> Log {
     let scene = config.metadata.get("scene").map_or(String::new(), |scene| format!(" of {scene}"));
-    let poses = match pose_rate_hz {
-        Some(rate) if config.fleet_rate_hz > 0.0 => format!(" (in 3D at {rate} Hz)"),
-        _ => String::new(),
+    let poses = match pose_rate_hz.as_deref() {
+        _ if config.fleet_rate_hz <= 0.0 => String::new(),
+        Some("0") => " (not drawn in 3D)".to_string(),
+        Some(rate) => format!(" (in 3D at {rate} Hz)"),
+        None => String::new(),
     };
     let message = format!(
         "skyfleet {} recording{scene}: watch list of {} aircraft at {} Hz, fleet at {} Hz{poses}",
@@ -443,4 +445,21 @@ fn describe_event(event: &FleetEvent) -> String {
         event.state.altitude_m,
         event.state.airspeed_mps
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_opening_line_says_how_often_the_fleet_is_drawn() {
+        let mut config = RecordingConfig::new("x.mcap");
+        config.watch_list = vec![0, 1];
+        let line = |config: &RecordingConfig, rate: Option<&str>| opening_log(config, rate.map(str::to_string)).message;
+        assert!(line(&config, Some("2")).ends_with("watch list of 2 aircraft at 50 Hz, fleet at 10 Hz (in 3D at 2 Hz)"));
+        assert!(line(&config, Some("0")).ends_with("fleet at 10 Hz (not drawn in 3D)"));
+        assert!(line(&config, None).ends_with("fleet at 10 Hz"), "a file of an older version");
+        config.fleet_rate_hz = 0.0;
+        assert!(line(&config, Some("0")).ends_with("fleet at 0 Hz"), "a study's file: no fleet topic");
+    }
 }
