@@ -22,7 +22,7 @@ use super::handover::{FrameSender, ToWriter};
 use super::{Frame, RecordingPlan, WatchSample};
 use crate::model::{Controls, FlightModel, State};
 use crate::step::Health;
-use crate::systems::observe::{BlockOutputs, block_outputs, listed_block_outputs as block_outputs_in_lanes};
+use crate::systems::observe::{BlockOutputs, block_outputs, listed_block_outputs};
 use crate::systems::pilots::EarlyControlReads;
 use crate::systems::schedule::advance_clock;
 use crate::systems::*;
@@ -131,7 +131,7 @@ pub fn sample_watch(
         })
         .collect();
     let blocks: Vec<_> = rows.iter().map(|&(_, model, x, u, _)| (model, x, u)).collect();
-    block_outputs_in_lanes(&blocks, &mut outputs);
+    listed_block_outputs(&blocks, &mut outputs);
     let frame = recorder.frame(&clock);
     for (&(watched, _, x, u, health), blocks) in rows.iter().zip(&outputs) {
         let Some(blocks) = blocks else { continue };

@@ -100,19 +100,18 @@ impl RecordingPlan {
     /// [`Self::new`]): 1/rate must be a whole number of fleet intervals.
     pub fn with_pose_rate(self, pose_rate_hz: Option<f64>, dt_s: f64) -> Result<Self, RecordError> {
         let Some(rate_hz) = pose_rate_hz else { return Ok(self) };
-        let pose_every_steps = steps_per_sample("pose", rate_hz, dt_s)?;
-        if pose_every_steps != 0 && (self.fleet_every_steps == 0 || !pose_every_steps.is_multiple_of(self.fleet_every_steps)) {
-            let fleet_rate_hz = if self.fleet_every_steps == 0 { 0.0 } else { 1.0 / (self.fleet_every_steps as f64 * dt_s) };
-            return Err(RecordError::Config(format!(
-                "pose rate {rate_hz} Hz is not the fleet rate {fleet_rate_hz} Hz divided by a whole number (the poses are drawn from the fleet snapshot)"
-            )));
-        }
+        let pose_every_steps = crate::scene::validate::pose_steps_per_sample(rate_hz, self.fleet_every_steps, dt_s).ok_or_else(|| {
+            RecordError::Config(format!(
+                "pose rate {rate_hz} Hz is not the fleet rate {} Hz divided by a whole number (the poses are drawn from the fleet snapshot)",
+                rate_hz_of(self.fleet_every_steps, dt_s)
+            ))
+        })?;
         Ok(RecordingPlan { pose_every_steps, ..self })
     }
 
     /// The `/fleet/poses` rate of this plan, Hz (0: off).
     pub fn pose_rate_hz(&self, dt_s: f64) -> f64 {
-        if self.pose_every_steps == 0 { 0.0 } else { 1.0 / (self.pose_every_steps as f64 * dt_s) }
+        rate_hz_of(self.pose_every_steps, dt_s)
     }
 
     /// The `FleetConfig::observe_every` this plan needs: the fleet topic's period (its
@@ -159,6 +158,11 @@ fn default_pose_every_steps(fleet_every_steps: u64, dt_s: f64) -> u64 {
     let default_steps = 1.0 / (DEFAULT_POSE_RATE_HZ * dt_s);
     let fleet_intervals = (default_steps / fleet_every_steps.max(1) as f64 * (1.0 + WHOLE_STEPS_TOLERANCE)).floor() as u64;
     fleet_every_steps * fleet_intervals.max(1)
+}
+
+/// The rate of a topic logged every `every_steps` steps of `dt_s`, Hz (0: off).
+fn rate_hz_of(every_steps: u64, dt_s: f64) -> f64 {
+    if every_steps == 0 { 0.0 } else { 1.0 / (every_steps as f64 * dt_s) }
 }
 
 fn is_multiple(step_index: u64, every: u64) -> bool {

@@ -40,10 +40,10 @@ fn pose_rate(at: &KeyPath, rate_hz: f64, fleet_rate_hz: f64, dt_s: f64) -> Resul
         return Ok(());
     }
     output_rate(at, rate_hz, dt_s)?;
-    let (pose_steps, fleet_steps) = (steps_per_sample(rate_hz, dt_s), steps_per_sample(fleet_rate_hz, dt_s));
-    match pose_steps.zip(fleet_steps) {
-        Some((pose, fleet)) if pose.is_multiple_of(fleet) => Ok(()),
-        _ => Err(invalid(at, format!("{rate_hz} Hz is not fleet_rate_hz = {fleet_rate_hz} Hz divided by a whole number (like {} or {} Hz), nor 0 (off)", fleet_rate_hz / 2.0, fleet_rate_hz / 5.0))),
+    let fleet_steps = steps_per_sample(fleet_rate_hz, dt_s).unwrap_or(0);
+    match pose_steps_per_sample(rate_hz, fleet_steps, dt_s) {
+        Some(_) => Ok(()),
+        None => Err(invalid(at, format!("{rate_hz} Hz is not fleet_rate_hz = {fleet_rate_hz} Hz divided by a whole number (like {} or {} Hz), nor 0 (off)", fleet_rate_hz / 2.0, fleet_rate_hz / 5.0))),
     }
 }
 
@@ -286,6 +286,16 @@ pub fn fleet_references(file: &SceneFile, types: &BTreeMap<String, AircraftDefin
         }
     }
     Ok(())
+}
+
+/// Steps between two `/fleet/poses` samples at `rate_hz` (0: off, `Some(0)`) drawn from
+/// fleet snapshots every `fleet_steps` steps: `Some` when 1/rate is a whole number of fleet
+/// intervals (none when the fleet is off). The recorder and scene validation share this rule.
+pub fn pose_steps_per_sample(rate_hz: f64, fleet_steps: u64, dt_s: f64) -> Option<u64> {
+    if rate_hz == 0.0 {
+        return Some(0);
+    }
+    steps_per_sample(rate_hz, dt_s).filter(|steps| fleet_steps != 0 && steps.is_multiple_of(fleet_steps))
 }
 
 /// Accepted start epochs: 2000-01-01T00:00:00Z up to 2201-01-01T00:00:00Z (excluded).
