@@ -55,6 +55,7 @@ pub use snapshot::{Frame, RecordingPlan, WatchSample, steps_per_sample};
 pub use writer::WriterTotals;
 
 use crate::systems::{Aircraft, Fleet, SimClock};
+use crate::whole_file::Staged;
 use recorder::{Recorder, RecorderPlugin};
 use handover::{FrameSender, ToWriter};
 
@@ -224,6 +225,8 @@ pub struct RecordingHandle {
     plan: RecordingPlan,
     /// The recorded topics, but for whether events came (known at the end).
     topics: layout::RecordedTopics,
+    /// `Finish` has been sent to the writer.
+    finish_requested: bool,
 }
 
 /// `NAME.mcap` → `NAME.foxglove-layout.json` (any other name gets the suffix appended).
@@ -286,7 +289,7 @@ pub fn install(fleet: &mut Fleet, config: &RecordingConfig) -> Result<RecordingH
         fleet_size: recorded_count as usize,
         events: false,
     };
-    Ok(RecordingHandle { sender, thread: Some(thread), part_path: part, path: config.path.clone(), plan, topics })
+    Ok(RecordingHandle { sender, thread: Some(thread), part_path: part, path: config.path.clone(), plan, topics, finish_requested: false })
 }
 
 fn check_config(plan: &RecordingPlan, clock: &SimClock, config: &RecordingConfig, fleet_size: usize) -> Result<(), RecordError> {
@@ -390,16 +393,24 @@ impl RecordingHandle {
     }
 
     /// Writes what the simulation has handed over, finishes the file (summary and footer),
-    /// renames `NAME.part` to `NAME`, then writes the viewers' layout beside it. Call between
+    /// renames `NAME.part` to `NAME`, then puts the viewers' layout beside it. Call between
     /// steps, after the last one.
+    ///
+    /// The writer thread drains, finishes and syncs the file while this thread writes the
+    /// Rerun blueprint (it depends on the watch list alone) under a temporary name: the
+    /// blueprint's encoding overlaps the recording's `fsync`. The viewer files are renamed
+    /// into place only after the recording is, so a failed recording leaves the files of an
+    /// earlier one as they were (and a failed viewer file, a complete recording).
     pub fn finish(mut self) -> Result<RecordingSummary, RecordError> {
+        self.request_finish();
+        let blueprint = stage_blueprint(&self.path, &self.topics.watched);
         let totals = self.join().map_err(|e| self.write_failed(e))?;
         std::fs::rename(&self.part_path, &self.path).map_err(|e| {
             RecordError::io(format!("cannot rename {} to {}", self.part_path.display(), self.path.display()), e)
         })?;
         let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
-        let topics = layout::RecordedTopics { events: totals.events > 0, ..self.topics.clone() };
-        let (layout, blueprint) = write_viewer_files(&self.path, &topics)?;
+        let layout = stage_layout(&self.path, &layout::RecordedTopics { events: totals.events > 0, ..self.topics.clone() })?;
+        let (layout, blueprint) = commit_viewer_files(layout, blueprint?)?;
         Ok(RecordingSummary { path: self.path.clone(), bytes, totals, layout, blueprint })
     }
 
@@ -414,9 +425,18 @@ impl RecordingHandle {
         RecordError::Config(format!("cannot write {part}: {reason}; it holds the flight up to its last flush: `skyfleet recover {part}` rescues it"))
     }
 
+    /// Tells the writer that no frame follows: it writes what is queued, finishes the file
+    /// and syncs it.
+    fn request_finish(&mut self) {
+        if !self.finish_requested {
+            // A failed send means the writer already stopped: its result says why.
+            let _ = self.sender.send(ToWriter::Finish, true);
+            self.finish_requested = true;
+        }
+    }
+
     fn join(&mut self) -> Result<WriterTotals, RecordError> {
-        // A failed send means the writer already stopped: its result says why.
-        let _ = self.sender.send(ToWriter::Finish, true);
+        self.request_finish();
         match self.thread.take() {
             Some(thread) => thread.join().map_err(|_| RecordError::WriterPanicked)?,
             None => Err(RecordError::Config("the recording is already finished".into())),
@@ -436,17 +456,35 @@ impl Drop for RecordingHandle {
 /// Writes the Foxglove layout and the Rerun blueprint of the finished recording `path`
 /// holding `topics` beside it; returns their paths.
 fn write_viewer_files(path: &Path, topics: &layout::RecordedTopics) -> Result<(PathBuf, PathBuf), RecordError> {
-    let layout = layout_path(path);
-    write_json(&layout, &layout::foxglove_layout(topics))?;
-    let blueprint = blueprint::blueprint_path_for(path);
-    blueprint::write_blueprint(&blueprint, &blueprint::application_id_for(path), &topics.watched)?;
-    Ok((layout, blueprint))
+    let blueprint = stage_blueprint(path, &topics.watched)?;
+    commit_viewer_files(stage_layout(path, topics)?, blueprint)
 }
 
-/// Writes a JSON file whole ([`write_whole`]).
-fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), RecordError> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| RecordError::Config(format!("{}: {e}", path.display())))?;
-    write_whole(path, (text + "\n").as_bytes())
+/// The Foxglove layout of recording `path` holding `topics`, staged beside it.
+fn stage_layout(path: &Path, topics: &layout::RecordedTopics) -> Result<Staged, RecordError> {
+    let layout = layout_path(path);
+    let text = serde_json::to_string_pretty(&layout::foxglove_layout(topics)).map_err(|e| RecordError::Config(format!("{}: {e}", layout.display())))?;
+    stage(&layout, (text + "\n").as_bytes())
+}
+
+/// The Rerun blueprint of recording `path` watching `watched`, staged beside it.
+fn stage_blueprint(path: &Path, watched: &[u32]) -> Result<Staged, RecordError> {
+    let bytes = blueprint::encode_blueprint(&blueprint::application_id_for(path), watched, &blueprint::BlueprintOptions::default());
+    stage(&blueprint::blueprint_path_for(path), &bytes)
+}
+
+/// Renames the staged layout and blueprint into place; returns their paths.
+fn commit_viewer_files(layout: Staged, blueprint: Staged) -> Result<(PathBuf, PathBuf), RecordError> {
+    let paths = (layout.path().to_path_buf(), blueprint.path().to_path_buf());
+    for staged in [layout, blueprint] {
+        staged.commit().map_err(|e| RecordError::io(format!("cannot write {}", e.path.display()), e.source))?;
+    }
+    Ok(paths)
+}
+
+/// `bytes` written and synced under the temporary name of `path` ([`crate::whole_file::stage`]).
+fn stage(path: &Path, bytes: &[u8]) -> Result<Staged, RecordError> {
+    crate::whole_file::stage(path, bytes).map_err(|e| RecordError::io(format!("cannot write {}", path.display()), e.source))
 }
 
 /// Writes a small file whole: to `path.part`, then renamed over `path`, so a reader never

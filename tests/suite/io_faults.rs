@@ -72,11 +72,20 @@ fn names(folder: &Path) -> Vec<String> {
 fn a_recording_that_fills_the_disk_stays_recoverable() {
     let Some(disk) = Tmpfs::mount("recording", "1m") else { return };
     let recording = disk.0.join("quickstart.mcap");
+    // An earlier run's viewer files: the new blueprint is written while the recording
+    // finishes, but may replace them only once the recording is complete.
+    let earlier = ["quickstart.foxglove-layout.json", "quickstart.rbl"];
+    for name in earlier {
+        std::fs::write(disk.0.join(name), format!("earlier run's {name}")).unwrap();
+    }
     let output = skyfleet(&["run", "scenes/quickstart.toml", "--quiet", "--out", recording.to_str().unwrap()]);
     let part = disk.0.join("quickstart.mcap.part");
     let stderr = assert_disk_full(&output, &part);
     assert!(stderr.contains(&format!("`skyfleet recover {}` rescues it", part.display())), "{stderr}");
-    assert_eq!(names(&disk.0), ["quickstart.mcap.part"], "the .part is kept, nothing is renamed");
+    assert_eq!(names(&disk.0), [earlier[0], "quickstart.mcap.part", earlier[1]], "the .part is kept, nothing is renamed, no temporary file is left");
+    for name in earlier {
+        assert_eq!(std::fs::read_to_string(disk.0.join(name)).unwrap(), format!("earlier run's {name}"));
+    }
     let rescued = out_dir("io-faults", "rescued").join("quickstart.mcap");
     let stdout = skyfleet_ok(&["recover", part.to_str().unwrap(), "--output", rescued.to_str().unwrap()]);
     assert!(stdout.contains("input ended early"), "{stdout}");
