@@ -79,6 +79,8 @@ struct Sink {
     /// Reused encoding buffer.
     buffer: Vec<u8>,
     totals: WriterTotals,
+    /// The file again (a second descriptor), to start writing each flushed part to disk.
+    writeback: Option<File>,
 }
 
 /// The open recording and the reusable messages of the writer thread.
@@ -105,6 +107,7 @@ pub(crate) fn open(
         .chunk_size(Some(CHUNK_SIZE_BYTES))
         .compression_level(ZSTD_LEVEL)
         .compression_threads(0);
+    let writeback = file.try_clone().ok();
     let mut mcap = options.create(BufWriter::with_capacity(1 << 20, file))?;
     // The rate the poses are drawn at (absent in files of older versions, which `merge` reads).
     let pose_rate_hz = metadata.get("pose_rate_hz").cloned();
@@ -125,6 +128,7 @@ pub(crate) fn open(
         sequences: vec![0; max_channel as usize + 1],
         buffer: Vec::with_capacity(1 << 16),
         totals: WriterTotals::default(),
+        writeback,
     };
     sink.write(channels.log, config.start_epoch_ns, config.start_epoch_ns, &opening_log(config, pose_rate_hz))?;
     Ok(RecordWriter {
@@ -264,8 +268,7 @@ impl RecordWriter {
             self.write_event(event, log_time_ns)?;
         }
         if frame.flush {
-            self.sink.mcap.flush()?;
-            self.sink.totals.flushes += 1;
+            self.sink.flush()?;
         }
         Ok(())
     }
@@ -282,9 +285,7 @@ impl RecordWriter {
 
     /// Closes the open chunk and flushes, as at a flush tick.
     pub(crate) fn flush(&mut self) -> Result<(), RecordError> {
-        self.sink.mcap.flush()?;
-        self.sink.totals.flushes += 1;
-        Ok(())
+        self.sink.flush()
     }
 
     /// Log time of simulated instant t: the start epoch plus t, ns.
@@ -378,12 +379,39 @@ impl Sink {
         Ok(())
     }
 
+    /// Closes the open chunk, hands the file's bytes to the OS and starts writing them to disk.
+    fn flush(&mut self) -> Result<(), RecordError> {
+        self.mcap.flush()?;
+        self.totals.flushes += 1;
+        if let Some(file) = &self.writeback {
+            start_writeback(file);
+        }
+        Ok(())
+    }
+
     fn finish(mut self) -> Result<WriterTotals, RecordError> {
         self.mcap.finish()?;
         let file = self.mcap.into_inner().into_inner().map_err(|e| RecordError::io("flushing the recording", e.into_error()))?;
         file.sync_all().map_err(|e| RecordError::io("syncing the recording", e))?;
         Ok(self.totals)
     }
+}
+
+/// Starts writing the file's dirty pages to disk without waiting for them (Linux
+/// `sync_file_range(SYNC_FILE_RANGE_WRITE)`; elsewhere nothing): called at every flush, it
+/// leaves the final `fsync` little to write (8-10 ms -> about 1 ms for the 24 MB of
+/// `bench --record` here), and the disk holds the flight up to its last flush sooner.
+/// Advisory: an error leaves the pages to the final `fsync`, which reports it.
+fn start_writeback(file: &File) {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        // SAFETY: the descriptor stays open for the call, which only reads it; offset 0 and
+        // length 0 mean the whole file.
+        unsafe { libc::sync_file_range(file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE) };
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = file;
 }
 
 /// foxglove timestamp of a log time (saturating past 2106).
