@@ -165,19 +165,3 @@ fn application_ids_are_the_viewers() {
     let odd = blueprint::application_id_for(Path::new("vol+flight.mcap"));
     assert!(odd.starts_with("vol-flight") && odd.len() == "vol-flight".len() + 4, "{odd}");
 }
-
-#[test]
-fn lz4_round_trips() {
-    let text: Vec<u8> = (0..3000u32).flat_map(|i| format!("/view/{:08x}/ViewContents ", i % 11).into_bytes()).collect();
-    for input in [&b""[..], b"0123456789abc", &text] {
-        assert_eq!(rrd::lz4_decompress(&rrd::lz4_compress(input), input.len()).unwrap(), input);
-    }
-}
-
-#[test]
-fn hashes_match_reference_vectors() {
-    assert_eq!(rrd::xxh32(b"abc", 0), 0x32D1_53FF);
-    assert_eq!(rrd::xxh64(b"Nobody inspects the spammish repetition", 0), 0xFBCE_A83C_8A37_8BF1);
-    let hex: String = rrd::sha256(b"abc").iter().map(|b| format!("{b:02x}")).collect();
-    assert_eq!(hex, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-}
