@@ -171,17 +171,17 @@ pub fn encode_blueprint(application_id: &str, watch_ids: &[u32], options: &Bluep
         }),
     };
     out.message(rrd::KIND_SET_STORE_INFO, &store_info);
+    let chunk_ids: Vec<(Tuid, Tuid)> = chunks.iter().map(|_| (ids.next().expect("endless"), ids.next().expect("endless"))).collect();
+    let (payloads, sorbet) = encode_in_two(&chunks, &chunk_ids);
     let mut manifest = Manifest::default();
-    for chunk in &chunks {
-        let (chunk_id, row_id) = (ids.next().expect("endless"), ids.next().expect("endless"));
-        let payload = chunk.encode(chunk_id, row_id);
+    for ((chunk, &(chunk_id, _)), payload) in chunks.iter().zip(&chunk_ids).zip(payloads) {
         let message = rrd::ArrowMsg {
             store_id: Some(store_id.clone()),
             chunk_id: Some(chunk_id),
             compression: rrd::COMPRESSION_LZ4,
-            uncompressed_size: payload.len() as u64,
+            uncompressed_size: payload.uncompressed_size,
             encoding: rrd::ENCODING_ARROW_IPC,
-            payload: rrd::lz4_compress(&payload),
+            payload: payload.lz4,
             is_static: Some(false),
         };
         let span = out.message(rrd::KIND_ARROW_MSG, &message);
@@ -189,7 +189,37 @@ pub fn encode_blueprint(application_id: &str, watch_ids: &[u32], options: &Bluep
     }
     let activate = rrd::BlueprintActivationCommand { blueprint_id: Some(store_id.clone()), make_active: true, make_default: true };
     out.message(rrd::KIND_BLUEPRINT_ACTIVATION, &activate);
-    out.finish(&rrd::RrdFooter { manifests: vec![manifest.build(store_id)] })
+    out.finish(&rrd::RrdFooter { manifests: vec![manifest.build(store_id, sorbet)] })
+}
+
+/// One chunk's Arrow IPC stream as an LZ4 block.
+struct ChunkPayload {
+    uncompressed_size: u64,
+    lz4: Vec<u8>,
+}
+
+fn encode_chunks(chunks: &[Chunk], ids: &[(Tuid, Tuid)]) -> Vec<ChunkPayload> {
+    let encode = |(chunk, &(chunk_id, row_id)): (&Chunk, &(Tuid, Tuid))| {
+        let payload = chunk.encode(chunk_id, row_id);
+        ChunkPayload { uncompressed_size: payload.len() as u64, lz4: rrd::lz4_compress(&payload) }
+    };
+    chunks.iter().zip(ids).map(encode).collect()
+}
+
+/// The chunks' payloads, in order, and the store's sorbet schema: the schema on a helper
+/// thread, since it is half of the blueprint's encode and the recording's `finish` waits for
+/// it (`record-demo --aircraft 16 --seconds 0.1`, the whole command, four interleaved rounds
+/// of 40: 17.5-23.0 ms with all of it on one thread, 15.4-17.8 ms with the schema beside;
+/// giving the helper a share of the chunks too was slower). The bytes
+/// do not depend on where they are made; without a helper thread, all of it runs here.
+fn encode_in_two(chunks: &[Chunk], ids: &[(Tuid, Tuid)]) -> (Vec<ChunkPayload>, SorbetSchema) {
+    std::thread::scope(|scope| {
+        let helper = std::thread::Builder::new().name("blueprint".into()).spawn_scoped(scope, || SorbetSchema::of(chunks));
+        let payloads = encode_chunks(chunks, ids);
+        // No thread to be had (or it panicked, which its inputs do not allow): do it here.
+        let sorbet = helper.ok().and_then(|helper| helper.join().ok()).unwrap_or_else(|| SorbetSchema::of(chunks));
+        (payloads, sorbet)
+    })
 }
 
 // --- blueprint entities -------------------------------------------------------------------------
@@ -540,8 +570,31 @@ struct Manifest {
     sizes_uncompressed: Vec<u64>,
     /// Per component descriptor: which chunks hold it.
     components: BTreeMap<(&'static str, String, &'static str), Vec<bool>>,
-    /// The store's schema: one column per (entity, component).
-    schema_fields: BTreeMap<String, Field>,
+}
+
+/// The store's sorbet schema (one column per entity and component, after the row id and the
+/// `blueprint` index) as the manifest carries it: its IPC stream, and the SHA-256 of the IPC
+/// encoding of its fields sorted by name.
+struct SorbetSchema {
+    stream: Vec<u8>,
+    sha256: [u8; 32],
+}
+
+impl SorbetSchema {
+    fn of(chunks: &[Chunk]) -> Self {
+        let mut by_name = BTreeMap::new();
+        for chunk in chunks {
+            for column in &chunk.columns {
+                let field = column.arrow_field(Some(&chunk.entity_path));
+                by_name.insert(field.name.clone(), field);
+            }
+        }
+        let mut sorbet: Vec<Field> = vec![row_id_field(false), blueprint_index_field(false)];
+        sorbet.extend(by_name.into_values());
+        let mut sorted = sorbet.clone();
+        sorted.sort_by(|a, b| a.name.cmp(&b.name));
+        SorbetSchema { stream: arrow::schema_stream(&sorbet, &[]), sha256: rrd::sha256(&arrow::schema_stream(&sorted, &[])) }
+    }
 }
 
 impl Manifest {
@@ -558,19 +611,10 @@ impl Manifest {
         for column in &chunk.columns {
             let present = self.components.entry(column.descriptor()).or_insert_with(|| vec![false; row + 1]);
             present[row] = true;
-            let field = column.arrow_field(Some(&chunk.entity_path));
-            self.schema_fields.insert(field.name.clone(), field);
         }
     }
 
-    fn build(self, store_id: rrd::StoreId) -> rrd::RrdManifest {
-        // The sorbet schema, and its SHA-256 over the IPC encoding of its fields sorted by name.
-        let mut sorbet: Vec<Field> = vec![row_id_field(false), blueprint_index_field(false)];
-        sorbet.extend(self.schema_fields.into_values());
-        let mut sorted = sorbet.clone();
-        sorted.sort_by(|a, b| a.name.cmp(&b.name));
-        let sha = rrd::sha256(&arrow::schema_stream(&sorted, &[]));
-
+    fn build(self, store_id: rrd::StoreId, sorbet: SorbetSchema) -> rrd::RrdManifest {
         let rows = self.chunk_ids.len();
         let u64s = |name: &str, values: &[u64]| (Field::new(name, DataType::UInt64, false), Array::u64s(values));
         let mut columns = vec![
@@ -614,8 +658,8 @@ impl Manifest {
         let data = arrow::batch_stream(&fields, &[], rows, &arrays);
         rrd::RrdManifest {
             store_id: Some(store_id),
-            sorbet_schema: Some(rrd::Schema { arrow_schema: Some(arrow::schema_stream(&sorbet, &[])) }),
-            sorbet_schema_sha256: Some(sha.to_vec()),
+            sorbet_schema: Some(rrd::Schema { arrow_schema: Some(sorbet.stream) }),
+            sorbet_schema_sha256: Some(sorbet.sha256.to_vec()),
             data: Some(rrd::DataframePart {
                 encoder_version: rrd::ENCODER_VERSION_V0,
                 uncompressed_size: data.len() as u64,
