@@ -23,9 +23,12 @@ use crate::systems::{EventKind, FleetEvent};
 
 /// Target uncompressed chunk size (chunks also close at every flush).
 pub const CHUNK_SIZE_BYTES: u64 = 2 * 1024 * 1024;
-/// zstd level: 1 (fastest) keeps the writer thread at a few percent of a core for 1000
-/// aircraft; level 3 (the codec default) saves a few percent of size for about twice the CPU.
-pub const ZSTD_LEVEL: u32 = 1;
+/// zstd level, chosen by measurement (`bench --aircraft 1000 --steps 3000 --record F
+/// --threads 2`, 11 interleaved rounds, docs/recording.md): a negative ("fast") level -3
+/// takes a quarter less writer CPU than level 1 (0.085 against 0.116 s) for 12 % more bytes
+/// (80.5 against 71.6 per aircraft-sample); -5 saved no more bytes or CPU, and level 3 (the
+/// codec's default) costs about twice the CPU of level 1 for a few percent of size.
+pub const ZSTD_LEVEL: i32 = -3;
 
 pub(crate) type McapFile = mcap::Writer<BufWriter<File>>;
 
@@ -105,7 +108,7 @@ pub(crate) fn open(
     let options = WriteOptions::new()
         .compression(Some(Compression::Zstd))
         .chunk_size(Some(CHUNK_SIZE_BYTES))
-        .compression_level(ZSTD_LEVEL)
+        .compression_level(zstd_level_option(ZSTD_LEVEL))
         .compression_threads(0);
     let writeback = file.try_clone().ok();
     let mut mcap = options.create(BufWriter::with_capacity(1 << 20, file))?;
@@ -412,6 +415,12 @@ fn start_writeback(file: &File) {
     }
     #[cfg(not(target_os = "linux"))]
     let _ = file;
+}
+
+/// `WriteOptions::compression_level` takes a `u32` and hands zstd `level as i32`, so a
+/// negative level goes through as its two's complement.
+fn zstd_level_option(level: i32) -> u32 {
+    level as u32
 }
 
 /// foxglove timestamp of a log time (saturating past 2106).
