@@ -15,7 +15,8 @@
 //!     commands and the Python bindings (`python/`).
 //!   - [`outputs`]: the checks on a run's output paths, shared by the commands and the
 //!     Python bindings.
-//!   - [`whole_file`]: small output files written whole (temporary file, fsync, rename), or staged and committed later.
+//!   - [`whole_file`]: small output files written whole (temporary file, fsync, rename), or
+//!     staged and committed later.
 //!   - [`cli`]: the `skyfleet` commands.
 
 pub use skyfleet_model as model;

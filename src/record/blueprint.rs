@@ -207,11 +207,11 @@ fn encode_chunks(chunks: &[Chunk], ids: &[(Tuid, Tuid)]) -> Vec<ChunkPayload> {
 }
 
 /// The chunks' payloads, in order, and the store's sorbet schema: the schema on a helper
-/// thread, since it is half of the blueprint's encode and the recording's `finish` waits for
-/// it (`record-demo --aircraft 16 --seconds 0.1`, the whole command, four interleaved rounds
-/// of 40: 17.5-23.0 ms with all of it on one thread, 15.4-17.8 ms with the schema beside;
-/// giving the helper a share of the chunks too was slower). The bytes
-/// do not depend on where they are made; without a helper thread, all of it runs here.
+/// thread, since it is half of the blueprint's encode and the recording's `finish` waits
+/// for it (`record-demo --aircraft 16 --seconds 0.1`, the whole command, four interleaved
+/// rounds of 40: 17.5-23.0 ms with all of it on one thread, 15.4-17.8 ms with the schema
+/// beside; giving the helper a share of the chunks too was slower). The bytes do not depend
+/// on where they are made; without a helper thread, all of it runs here.
 fn encode_in_two(chunks: &[Chunk], ids: &[(Tuid, Tuid)]) -> (Vec<ChunkPayload>, SorbetSchema) {
     std::thread::scope(|scope| {
         let helper = std::thread::Builder::new().name("blueprint".into()).spawn_scoped(scope, || SorbetSchema::of(chunks));

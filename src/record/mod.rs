@@ -396,21 +396,22 @@ impl RecordingHandle {
     /// renames `NAME.part` to `NAME`, then puts the viewers' layout beside it. Call between
     /// steps, after the last one.
     ///
-    /// The writer thread drains, finishes and syncs the file while this thread writes the
-    /// Rerun blueprint (it depends on the watch list alone) under a temporary name: the
-    /// blueprint's encoding overlaps the recording's `fsync`. The viewer files are renamed
-    /// into place only after the recording is, so a failed recording leaves the files of an
-    /// earlier one as they were (and a failed viewer file, a complete recording).
+    /// The writer thread drains, finishes and syncs the file while this thread encodes the
+    /// Rerun blueprint (it depends on the watch list alone): the encoding overlaps the
+    /// recording's last writes and `fsync`. The viewer files are written only once the
+    /// recording is complete (so they never take the disk space its last writes need) and
+    /// renamed into place together, so a failed recording leaves the files of an earlier one
+    /// as they were (and a failed viewer file, a complete recording).
     pub fn finish(mut self) -> Result<RecordingSummary, RecordError> {
         self.request_finish();
-        let blueprint = stage_blueprint(&self.path, &self.topics.watched);
+        let blueprint = blueprint_bytes(&self.path, &self.topics.watched);
         let totals = self.join().map_err(|e| self.write_failed(e))?;
         std::fs::rename(&self.part_path, &self.path).map_err(|e| {
             RecordError::io(format!("cannot rename {} to {}", self.part_path.display(), self.path.display()), e)
         })?;
         let bytes = std::fs::metadata(&self.path).map(|m| m.len()).unwrap_or(0);
         let layout = stage_layout(&self.path, &layout::RecordedTopics { events: totals.events > 0, ..self.topics.clone() })?;
-        let (layout, blueprint) = commit_viewer_files(layout, blueprint?)?;
+        let (layout, blueprint) = commit_viewer_files(layout, stage_blueprint(&self.path, &blueprint)?)?;
         Ok(RecordingSummary { path: self.path.clone(), bytes, totals, layout, blueprint })
     }
 
@@ -456,8 +457,8 @@ impl Drop for RecordingHandle {
 /// Writes the Foxglove layout and the Rerun blueprint of the finished recording `path`
 /// holding `topics` beside it; returns their paths.
 fn write_viewer_files(path: &Path, topics: &layout::RecordedTopics) -> Result<(PathBuf, PathBuf), RecordError> {
-    let blueprint = stage_blueprint(path, &topics.watched)?;
-    commit_viewer_files(stage_layout(path, topics)?, blueprint)
+    let layout = stage_layout(path, topics)?;
+    commit_viewer_files(layout, stage_blueprint(path, &blueprint_bytes(path, &topics.watched))?)
 }
 
 /// The Foxglove layout of recording `path` holding `topics`, staged beside it.
@@ -467,10 +468,14 @@ fn stage_layout(path: &Path, topics: &layout::RecordedTopics) -> Result<Staged, 
     stage(&layout, (text + "\n").as_bytes())
 }
 
-/// The Rerun blueprint of recording `path` watching `watched`, staged beside it.
-fn stage_blueprint(path: &Path, watched: &[u32]) -> Result<Staged, RecordError> {
-    let bytes = blueprint::encode_blueprint(&blueprint::application_id_for(path), watched, &blueprint::BlueprintOptions::default());
-    stage(&blueprint::blueprint_path_for(path), &bytes)
+/// The Rerun blueprint of recording `path` watching `watched`.
+fn blueprint_bytes(path: &Path, watched: &[u32]) -> Vec<u8> {
+    blueprint::encode_blueprint(&blueprint::application_id_for(path), watched, &blueprint::BlueprintOptions::default())
+}
+
+/// The blueprint `bytes` of recording `path`, staged beside it.
+fn stage_blueprint(path: &Path, bytes: &[u8]) -> Result<Staged, RecordError> {
+    stage(&blueprint::blueprint_path_for(path), bytes)
 }
 
 /// Renames the staged layout and blueprint into place; returns their paths.
