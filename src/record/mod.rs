@@ -393,15 +393,15 @@ impl RecordingHandle {
     }
 
     /// Writes what the simulation has handed over, finishes the file (summary and footer),
-    /// renames `NAME.part` to `NAME`, then puts the viewers' layout beside it. Call between
-    /// steps, after the last one.
+    /// renames `NAME.part` to `NAME`, then puts the viewers' layout and blueprint beside it.
+    /// Call between steps, after the last one.
     ///
     /// The writer thread drains, finishes and syncs the file while this thread encodes the
     /// Rerun blueprint (it depends on the watch list alone): the encoding overlaps the
     /// recording's last writes and `fsync`. The viewer files are written only once the
-    /// recording is complete (so they never take the disk space its last writes need) and
-    /// renamed into place together, so a failed recording leaves the files of an earlier one
-    /// as they were (and a failed viewer file, a complete recording).
+    /// recording is complete (so they never take the disk space its last writes need), then
+    /// renamed into place, so a failed recording leaves the files of an earlier one as they
+    /// were (and a failed viewer file, a complete recording).
     pub fn finish(mut self) -> Result<RecordingSummary, RecordError> {
         self.request_finish();
         let blueprint = blueprint_bytes(&self.path, &self.topics.watched);
