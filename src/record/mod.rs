@@ -197,6 +197,13 @@ impl RecordError {
     }
 }
 
+impl From<crate::whole_file::WriteError> for RecordError {
+    /// "cannot write PATH: REASON", as for every other file of a recording.
+    fn from(error: crate::whole_file::WriteError) -> Self {
+        RecordError::io(format!("cannot write {}", error.path.display()), error.source)
+    }
+}
+
 /// What a finished recording holds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordingSummary {
@@ -482,20 +489,20 @@ fn stage_blueprint(path: &Path, bytes: &[u8]) -> Result<Staged, RecordError> {
 fn commit_viewer_files(layout: Staged, blueprint: Staged) -> Result<(PathBuf, PathBuf), RecordError> {
     let paths = (layout.path().to_path_buf(), blueprint.path().to_path_buf());
     for staged in [layout, blueprint] {
-        staged.commit().map_err(|e| RecordError::io(format!("cannot write {}", e.path.display()), e.source))?;
+        staged.commit()?;
     }
     Ok(paths)
 }
 
 /// `bytes` written and synced under the temporary name of `path` ([`crate::whole_file::stage`]).
 fn stage(path: &Path, bytes: &[u8]) -> Result<Staged, RecordError> {
-    crate::whole_file::stage(path, bytes).map_err(|e| RecordError::io(format!("cannot write {}", path.display()), e.source))
+    Ok(crate::whole_file::stage(path, bytes)?)
 }
 
-/// Writes a small file whole: to `path.part`, then renamed over `path`, so a reader never
-/// sees half of it.
+/// Writes a small file whole ([`crate::whole_file::write_whole`]: a temporary sibling,
+/// synced, then renamed over `path`), so a reader never sees half of it.
 pub(crate) fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
-    crate::whole_file::write_whole(path, bytes).map_err(|e| RecordError::io(format!("cannot write {}", path.display()), e.source))
+    Ok(crate::whole_file::write_whole(path, bytes)?)
 }
 
 /// Refuses bytes that do not start with MCAP's magic: what `inspect` and `recover` are given
