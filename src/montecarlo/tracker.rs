@@ -13,7 +13,6 @@
 //! used) and the autopilot airspeed target in its own terms (CAS, TAS or Mach).
 
 use bevy_ecs::prelude::*;
-use smallvec::SmallVec;
 
 use crate::pilot::autopilot::wrap_pi;
 use crate::systems::events::collect_events;
@@ -37,9 +36,9 @@ pub enum WatchKind {
     /// airspeed target given as CAS, TAS, EAS or Mach (checked on evaluation steps; a CAS
     /// is inverted to its impact pressure once, when the watch is made).
     SpeedTarget(SpeedTarget),
-    /// Largest value of x[index].
+    /// Largest value of x\[index\].
     Max(usize),
-    /// Smallest value of x[index].
+    /// Smallest value of x\[index\].
     Min(usize),
 }
 
@@ -66,43 +65,153 @@ impl Watch {
         Watch { kind, value: 0.0, tolerance: 0.0, after_s: 0.0, result: f64::NAN }
     }
 
+    /// Takes in the state at `time_s` (every step). Returns whether a later step can still
+    /// change the watch: an extreme always can; a first time until it is found, and never
+    /// without a target (NaN: |x − NaN| ≤ tolerance never holds); an airspeed-target time
+    /// never here (it is checked on evaluation steps: [`Self::record_speed_target`]).
     #[inline(always)]
-    fn update(&mut self, x: &State, time_s: f64) {
-        let reached = |error: f64, watch: &Watch| watch.result.is_nan() && time_s >= watch.after_s && error.abs() <= watch.tolerance;
-        match self.kind {
-            WatchKind::Altitude if reached(x.altitude_m - self.value, self) => self.result = time_s,
-            WatchKind::Airspeed if reached(x.airspeed_mps - self.value, self) => self.result = time_s,
-            WatchKind::Heading if reached(wrap_pi(x.heading_rad - self.value), self) => self.result = time_s,
-            WatchKind::Max(index) => self.result = self.result.max(x.to_array()[index]),
-            WatchKind::Min(index) => self.result = self.result.min(x.to_array()[index]),
-            _ => {}
+    fn update(&mut self, x: &State, time_s: f64) -> bool {
+        let error = match self.kind {
+            WatchKind::Altitude => x.altitude_m - self.value,
+            WatchKind::Airspeed => x.airspeed_mps - self.value,
+            WatchKind::Heading => wrap_pi(x.heading_rad - self.value),
+            WatchKind::Max(index) => {
+                self.result = self.result.max(x.to_array()[index]);
+                return true;
+            }
+            WatchKind::Min(index) => {
+                self.result = self.result.min(x.to_array()[index]);
+                return true;
+            }
+            WatchKind::SpeedTarget(_) => return false,
+        };
+        if self.result.is_nan() && time_s >= self.after_s && error.abs() <= self.tolerance {
+            self.result = time_s;
+        }
+        self.result.is_nan() && !self.value.is_nan()
+    }
+
+    /// Takes in an evaluation of the model at `time_s` (an airspeed target needs the air).
+    /// Returns whether a later evaluation can still change the watch (only an airspeed
+    /// target's time not yet found can).
+    fn record_speed_target(&mut self, x: &State, atmosphere: &Atmosphere, time_s: f64) -> bool {
+        let WatchKind::SpeedTarget(speed) = self.kind else {
+            return false;
+        };
+        if self.result.is_nan() && time_s >= self.after_s {
+            let target = speed.true_airspeed_mps(atmosphere);
+            if (x.airspeed_mps - target).abs() <= self.tolerance {
+                self.result = time_s;
+            }
+        }
+        self.result.is_nan()
+    }
+}
+
+/// Watches a tracker still updates, a bit per watch (watch i: bit i), for the first
+/// [`MASKED_WATCHES`]; any further watches are updated at every step or evaluation.
+type OpenWatches = u32;
+const MASKED_WATCHES: usize = OpenWatches::BITS as usize;
+
+/// The indices of the set bits of `bits`, lowest first.
+fn set_bits(mut bits: u32) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        let index = bits.trailing_zeros() as usize;
+        bits &= bits.wrapping_sub(1);
+        (index < 32).then_some(index)
+    })
+}
+
+/// How many open first-time watches a tracker tests from its first two cache lines
+/// ([`Probe`]): a study's altitude target and one declared first time; any others it tests
+/// through [`OutcomeTracker::watches`].
+const PROBES: usize = 2;
+
+/// What a step tests of an open first-time watch (altitude, airspeed or heading), kept
+/// beside the tracker's every-step fields, so that a step does not read the watch itself
+/// until it finds it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Probe {
+    value: f64,
+    tolerance: f64,
+    after_s: f64,
+}
+
+/// The quantity a [`Probe`] compares with its value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)]
+enum Probed {
+    Altitude,
+    Airspeed,
+    Heading,
+}
+
+impl Probed {
+    fn of(kind: WatchKind) -> Option<Self> {
+        match kind {
+            WatchKind::Altitude => Some(Probed::Altitude),
+            WatchKind::Airspeed => Some(Probed::Airspeed),
+            WatchKind::Heading => Some(Probed::Heading),
+            _ => None,
+        }
+    }
+
+    /// The error [`Watch::update`] tests for this quantity, bit for bit.
+    #[inline(always)]
+    fn error(self, x: &State, value: f64) -> f64 {
+        match self {
+            Probed::Altitude => x.altitude_m - value,
+            Probed::Airspeed => x.airspeed_mps - value,
+            Probed::Heading => wrap_pi(x.heading_rad - value),
         }
     }
 }
 
-/// Watches a tracker holds without a heap allocation: the three autopilot targets and one
-/// declared outcome.
-pub const INLINE_WATCHES: usize = 4;
-
 /// A sample's outcomes so far (SI units, radians).
+///
+/// Laid out for the step, in three cache lines: what every step reads and writes comes
+/// first, in the first two, the open first-time watches as probes included; then what
+/// only evaluation steps touch. The watches themselves are on the heap, read when a probe
+/// finds its time, for extremes, and for first times beyond the probes. A study's trackers
+/// are a column as long as its fleet, streamed at every step beside the fleet's state. With
+/// the watches inline a tracker took five cache lines, all of them read at every step, and
+/// the study ran slower in 12 of 18 rounds (docs/montecarlo.md, "Throughput").
 #[derive(Component, Clone, Debug, PartialEq)]
+#[repr(C, align(64))]
 pub struct OutcomeTracker {
     pub min_altitude_m: f64,
     pub max_altitude_m: f64,
+    pub distance_m: f64,
+    last_time_s: f64,
+    last_airspeed_mps: f64,
+    /// Which watches a step still updates through [`Self::watches`] (extremes, and first
+    /// times not yet found that have no probe): a found one is neither read nor tested
+    /// again.
+    open_every_step: OpenWatches,
+    done: bool,
+    /// Which probes are live (bit i: probe i), what each compares and the index of its
+    /// watch (below [`MASKED_WATCHES`]).
+    live_probes: u8,
+    probed: [Probed; PROBES],
+    probed_watch: [u8; PROBES],
+    probes: [Probe; PROBES],
+    /// The sample's watches: the three autopilot targets, then the declared outcomes.
+    pub watches: Box<[Watch]>,
     /// n = L/(m g) extremes on evaluation steps.
     pub max_load_factor: f64,
     pub min_load_factor: f64,
     pub max_mach: f64,
     pub fuel_used_kg: f64,
-    pub distance_m: f64,
-    /// The sample's watches, inline up to [`INLINE_WATCHES`].
-    pub watches: SmallVec<[Watch; INLINE_WATCHES]>,
-    last_time_s: f64,
-    last_airspeed_mps: f64,
     last_fuel_flow_kgps: f64,
     last_evaluated_s: f64,
-    done: bool,
+    /// Which watches an evaluation still tests (airspeed-target times not yet found).
+    open_on_evaluation: OpenWatches,
 }
+
+const _: () = assert!(LANES <= 32, "a batch's due evaluations are a u32 bit mask");
+// A step reads the first two cache lines of a tracker (and only its open watches beyond them).
+const _: () = assert!(std::mem::offset_of!(OutcomeTracker, probes) + std::mem::size_of::<[Probe; PROBES]>() <= 128);
+const _: () = assert!(std::mem::size_of::<OutcomeTracker>() == 192);
 
 impl OutcomeTracker {
     /// A tracker started at the initial state x0 with u0 at t = 0.
@@ -115,30 +224,60 @@ impl OutcomeTracker {
             max_mach: f64::NAN,
             fuel_used_kg: 0.0,
             distance_m: 0.0,
-            watches: watches.into_iter().collect(),
+            watches: watches.into_boxed_slice(),
+            open_every_step: 0,
+            live_probes: 0,
+            probed: [Probed::Altitude; PROBES],
+            probed_watch: [0; PROBES],
+            probes: [Probe { value: f64::NAN, tolerance: f64::NAN, after_s: f64::NAN }; PROBES],
+            open_on_evaluation: 0,
             last_time_s: 0.0,
             last_airspeed_mps: x.airspeed_mps,
             last_fuel_flow_kgps: f64::NAN,
             last_evaluated_s: 0.0,
             done: false,
         };
-        tracker.watches.iter_mut().for_each(|w| w.update(x, 0.0));
+        for index in 0..tracker.watches.len() {
+            let every_step = tracker.watches[index].update(x, 0.0);
+            let on_evaluation = matches!(tracker.watches[index].kind, WatchKind::SpeedTarget(_));
+            if index < MASKED_WATCHES && !(every_step && tracker.probe(index)) {
+                tracker.open_every_step |= OpenWatches::from(every_step) << index;
+                tracker.open_on_evaluation |= OpenWatches::from(on_evaluation) << index;
+            }
+        }
         tracker.evaluate(model, x, u, 0.0);
         tracker
     }
 
+    /// Gives open watch `index` (below [`MASKED_WATCHES`]) a free probe, if it is a first
+    /// time and a probe is free.
+    fn probe(&mut self, index: usize) -> bool {
+        let watch = &self.watches[index];
+        let free = self.live_probes.trailing_ones() as usize;
+        let Some(probed) = Probed::of(watch.kind).filter(|_| free < PROBES) else {
+            return false;
+        };
+        self.probes[free] = Probe { value: watch.value, tolerance: watch.tolerance, after_s: watch.after_s };
+        self.probed[free] = probed;
+        self.probed_watch[free] = index as u8;
+        self.live_probes |= 1 << free;
+        true
+    }
+
     /// Follows one step: the state after it (`x`), the controls held during it, its health.
     pub fn update(&mut self, model: &FlightModel, x: &State, u: &Controls, health: &Health, step_end_s: f64, evaluate: bool) {
-        if let Some(time_s) = self.follow_step(x, health, step_end_s, evaluate) {
-            self.evaluate(model, x, u, time_s);
+        if self.follow_step(x, health, step_end_s, evaluate) {
+            self.evaluate(model, x, u, self.last_time_s);
         }
     }
 
-    /// The every-step part of [`Self::update`]; returns the time of the model evaluation
-    /// the step calls for (an evaluation step, or the step the aircraft stopped), if any.
-    fn follow_step(&mut self, x: &State, health: &Health, step_end_s: f64, evaluate: bool) -> Option<f64> {
+    /// The every-step part of [`Self::update`]; returns whether the step calls for a model
+    /// evaluation (an evaluation step, or the step the aircraft stopped), which is then at
+    /// `self.last_time_s`.
+    #[inline(always)]
+    fn follow_step(&mut self, x: &State, health: &Health, step_end_s: f64, evaluate: bool) -> bool {
         if self.done {
-            return None;
+            return false;
         }
         let stopped = health.status != FlightStatus::Flying;
         let time_s = if stopped { health.status_time_s.min(step_end_s) } else { step_end_s };
@@ -147,9 +286,41 @@ impl OutcomeTracker {
         self.last_airspeed_mps = x.airspeed_mps;
         self.min_altitude_m = self.min_altitude_m.min(x.altitude_m);
         self.max_altitude_m = self.max_altitude_m.max(x.altitude_m);
-        self.watches.iter_mut().for_each(|w| w.update(x, time_s));
+        if self.live_probes != 0 {
+            self.test_probes(x, time_s);
+        }
+        if self.open_every_step != 0 {
+            self.update_open_watches(x, time_s);
+        }
+        if self.watches.len() > MASKED_WATCHES {
+            self.watches[MASKED_WATCHES..].iter_mut().for_each(|w| _ = w.update(x, time_s));
+        }
         self.done = stopped;
-        (evaluate || stopped).then_some(time_s)
+        evaluate || stopped
+    }
+
+    /// [`Watch::update`] of the probed watches, from their probes: a found one writes its
+    /// watch's time and its probe dies.
+    #[inline(always)]
+    fn test_probes(&mut self, x: &State, time_s: f64) {
+        for probe in 0..PROBES {
+            let Probe { value, tolerance, after_s } = self.probes[probe];
+            if self.live_probes & (1 << probe) != 0 && time_s >= after_s && self.probed[probe].error(x, value).abs() <= tolerance {
+                self.watches[usize::from(self.probed_watch[probe])].result = time_s;
+                self.live_probes &= !(1 << probe);
+            }
+        }
+    }
+
+    /// [`Watch::update`] of the open watches; the ones that can no longer change leave
+    /// the set.
+    #[inline(always)]
+    fn update_open_watches(&mut self, x: &State, time_s: f64) {
+        for index in set_bits(self.open_every_step) {
+            if !self.watches[index].update(x, time_s) {
+                self.open_every_step &= !(1 << index);
+            }
+        }
     }
 
     /// One model evaluation.
@@ -170,16 +341,13 @@ impl OutcomeTracker {
         }
         self.last_fuel_flow_kgps = fuel_flow;
         self.last_evaluated_s = time_s;
-        for watch in &mut self.watches {
-            if let WatchKind::SpeedTarget(speed) = watch.kind
-                && watch.result.is_nan()
-                && time_s >= watch.after_s
-            {
-                let target = speed.true_airspeed_mps(&evaluated.atmosphere);
-                if (x.airspeed_mps - target).abs() <= watch.tolerance {
-                    watch.result = time_s;
-                }
+        for index in set_bits(self.open_on_evaluation) {
+            if !self.watches[index].record_speed_target(x, &evaluated.atmosphere, time_s) {
+                self.open_on_evaluation &= !(1 << index);
             }
+        }
+        if self.watches.len() > MASKED_WATCHES {
+            self.watches[MASKED_WATCHES..].iter_mut().for_each(|w| _ = w.record_speed_target(x, &evaluated.atmosphere, time_s));
         }
     }
 }
@@ -217,22 +385,41 @@ impl TrackingStep {
         let set = InstructionSet::detected();
         for (batch, trackers) in trackers.chunks_mut(LANES).enumerate() {
             let first = batch * LANES;
-            let mut evaluations = [None; LANES];
-            for (lane, tracker) in trackers.iter_mut().enumerate() {
-                let (state, health) = (&rows.states[first + lane].0, &rows.statuses[first + lane].health);
-                evaluations[lane] = tracker.follow_step(state, health, self.step_end_s, self.evaluate);
+            let due = self.follow_batch(trackers, &rows.states[first..], &rows.statuses[first..]);
+            if due != 0 {
+                evaluate_due(set, rows, batch, trackers, due);
             }
-            let due = evaluations.iter().enumerate().filter_map(|(lane, time)| Some((lane, (*time)?)));
-            if trackers.len() < LANES {
-                for (lane, time_s) in due {
-                    trackers[lane].evaluate(rows.model(first + lane), rows.state(first + lane), rows.controls(first + lane), time_s);
-                }
-            } else if evaluations.iter().any(Option::is_some) {
-                let evaluated = run_on(set, evaluation_lanes(rows, batch, first));
-                for (lane, time_s) in due {
-                    trackers[lane].record(rows.state(first + lane), &evaluated[lane], time_s);
-                }
-            }
+        }
+    }
+
+    /// The every-step part for one batch of trackers (`states[i]` and `statuses[i]` are
+    /// tracker i's); returns the lanes whose model evaluation is due, a bit per lane.
+    #[inline(always)]
+    fn follow_batch(&self, trackers: &mut [OutcomeTracker], states: &[FlightState], statuses: &[Status]) -> u32 {
+        let mut due = 0;
+        for (lane, ((tracker, state), status)) in trackers.iter_mut().zip(states).zip(statuses).enumerate() {
+            due |= u32::from(tracker.follow_step(&state.0, &status.health, self.step_end_s, self.evaluate)) << lane;
+        }
+        due
+    }
+}
+
+/// The model evaluations due in one batch of trackers (`due`: a bit per lane), at each
+/// tracker's last time: in vector lanes for a whole batch. Out of line, so that the
+/// every-step loop keeps its registers.
+#[inline(never)]
+fn evaluate_due(set: InstructionSet, rows: &SteppedRows<'_>, batch: usize, trackers: &mut [OutcomeTracker], due: u32) {
+    let first = batch * LANES;
+    if trackers.len() < LANES {
+        for lane in set_bits(due) {
+            let tracker = &mut trackers[lane];
+            tracker.evaluate(rows.model(first + lane), rows.state(first + lane), rows.controls(first + lane), tracker.last_time_s);
+        }
+    } else {
+        let evaluated = run_on(set, evaluation_lanes(rows, batch, first));
+        for lane in set_bits(due) {
+            let tracker = &mut trackers[lane];
+            tracker.record(rows.state(first + lane), &evaluated[lane], tracker.last_time_s);
         }
     }
 }
@@ -311,7 +498,7 @@ pub struct FanRecorder {
     pub every_steps: u64,
     pub entities: Vec<Entity>,
     pub times_s: Vec<f64>,
-    /// Row-major [time][slot].
+    /// Row-major \[time\]\[slot\].
     pub altitude_m: Vec<f32>,
     pub airspeed_mps: Vec<f32>,
 }

@@ -336,9 +336,12 @@ fn trackers_followed_in_lanes_end_with_the_bits_of_one_by_one_updates() {
     }
 }
 
-/// A tracker's outcomes are what the whole trajectory gives: first times (found at t = 0,
-/// later, never, after a start time) and extremes, worked out here from every step's state,
-/// for 77 watches per sample (beyond the 4 a tracker holds inline).
+/// A tracker stops testing the watches that can no longer change (first times it found,
+/// targets that are NaN) and tests its first two open first times from probes beside its
+/// every-step fields; its outcomes are still what the whole trajectory gives: first times
+/// and extremes worked out here from every step's state, for more watches than the
+/// tracker's set of open ones has bits (the rest are updated every step), in seven orders,
+/// so that each kind of first time gets a probe in some tracker.
 #[test]
 fn trackers_find_every_first_time_and_extreme_of_the_trajectory() {
     use skyfleet::montecarlo::tracker::{OutcomeTracker, Watch, WatchKind};
@@ -348,8 +351,10 @@ fn trackers_find_every_first_time_and_extreme_of_the_trajectory() {
     let altitude_index = STATE_FIELDS.iter().position(|&name| name == "altitude_m").unwrap();
     let start_m = fleet[0].0.altitude_m;
     // Per 7: found at t = 0 (by some), found later (by the aircraft diving into the ground),
-    // never found (NaN target), an airspeed after a start time, a heading, an extreme of
-    // each kind.
+    // never found (NaN target), an airspeed after a start time, a heading (given a turn
+    // away from the aircraft's for every other k: found only through the wrap to ±π), an
+    // extreme of each kind.
+    let heading_turns = |k: usize| if k % 2 == 0 { std::f64::consts::TAU } else { 0.0 };
     let watches = |k: usize| -> Vec<Watch> {
         let offset_m = 0.05 * k as f64;
         vec![
@@ -357,13 +362,17 @@ fn trackers_find_every_first_time_and_extreme_of_the_trajectory() {
             Watch::time_to(WatchKind::Altitude, 20.0 + offset_m, 2.0, 0.0),
             Watch::time_to(WatchKind::Altitude, f64::NAN, 0.2, 0.0),
             Watch::time_to(WatchKind::Airspeed, fleet_speed(&model) + offset_m, 0.3, 1.0 + 0.01 * k as f64),
-            Watch::time_to(WatchKind::Heading, 0.02 * k as f64, 0.01, 0.5),
+            Watch::time_to(WatchKind::Heading, 0.02 * k as f64 + heading_turns(k), 0.01, 0.5),
             Watch::extreme(WatchKind::Max(altitude_index)),
             Watch::extreme(WatchKind::Min(k % STATE_FIELDS.len())),
         ]
     };
     let list: Vec<Watch> = (0..11).flat_map(watches).collect();
-    let mut trackers: Vec<_> = fleet.iter().map(|(x, u, _)| OutcomeTracker::new(&model, x, u, list.clone())).collect();
+    assert!(list.len() > 32, "{} watches: more than the open set's bits", list.len());
+    // Tracker j's list starts at kind j % 7 (the list is whole sevens).
+    let rotation = |sample: usize| sample % 7;
+    let lists: Vec<Vec<Watch>> = (0..fleet.len()).map(|sample| [&list[rotation(sample)..], &list[..rotation(sample)]].concat()).collect();
+    let mut trackers: Vec<_> = fleet.iter().zip(&lists).map(|((x, u, _), list)| OutcomeTracker::new(&model, x, u, list.clone())).collect();
     let mut trajectories: Vec<Vec<(f64, State)>> = fleet.iter().map(|(x, _, _)| vec![(0.0, *x)]).collect();
     for step_index in 0..300 {
         let step_end_s = (step_index + 1) as f64 * 0.01;
@@ -378,7 +387,7 @@ fn trackers_find_every_first_time_and_extreme_of_the_trajectory() {
     }
     let mut found = [0usize; 7];
     for (sample, (tracker, trajectory)) in trackers.iter().zip(&trajectories).enumerate() {
-        for (index, watch) in list.iter().enumerate() {
+        for (index, watch) in lists[sample].iter().enumerate() {
             let expected = match watch.kind {
                 WatchKind::Max(field) => trajectory.iter().map(|(_, x)| x.to_array()[field]).fold(f64::NAN, f64::max),
                 WatchKind::Min(field) => trajectory.iter().map(|(_, x)| x.to_array()[field]).fold(f64::NAN, f64::min),
@@ -394,10 +403,11 @@ fn trackers_find_every_first_time_and_extreme_of_the_trajectory() {
             };
             let result = tracker.watches[index].result;
             assert_eq!(result.to_bits(), expected.to_bits(), "sample {sample}, watch {index} ({:?}): {result} against {expected}", watch.kind);
-            found[index % 7] += usize::from(result.is_finite());
+            found[(index + rotation(sample)) % 7] += usize::from(result.is_finite());
         }
     }
     // Each kind of watch was exercised: found by some samples, and the later altitude by not all.
+    assert!(trackers.len() >= 7, "every order flown");
     let samples = trackers.len() * 11;
     assert!(found[0] > 0 && found[1] > 0 && found[1] < samples && found[3] > 0 && found[4] > 0, "{found:?} of {samples}");
     assert_eq!(found[2], 0, "a NaN target is never reached");
