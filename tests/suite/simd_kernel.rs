@@ -351,8 +351,8 @@ fn trackers_find_every_first_time_and_extreme_of_the_trajectory() {
     let altitude_index = STATE_FIELDS.iter().position(|&name| name == "altitude_m").unwrap();
     let start_m = fleet[0].0.altitude_m;
     // Per 7: found at t = 0 (by some), found later (by the aircraft diving into the ground),
-    // never found (NaN target), an airspeed after a start time, a heading (given a turn
-    // away from the aircraft's for every other k: found only through the wrap to ±π), an
+    // never found (NaN target), an airspeed after a start time, a heading (for every other
+    // k given a full turn, 2π, above the aircraft's: found only through the wrap to ±π), an
     // extreme of each kind.
     let heading_turns = |k: usize| if k % 2 == 0 { std::f64::consts::TAU } else { 0.0 };
     let watches = |k: usize| -> Vec<Watch> {
