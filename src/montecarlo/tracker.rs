@@ -72,9 +72,9 @@ impl Watch {
     #[inline(always)]
     fn update(&mut self, x: &State, time_s: f64) -> bool {
         let error = match self.kind {
-            WatchKind::Altitude => x.altitude_m - self.value,
-            WatchKind::Airspeed => x.airspeed_mps - self.value,
-            WatchKind::Heading => wrap_pi(x.heading_rad - self.value),
+            WatchKind::Altitude => Probed::Altitude.error(x, self.value),
+            WatchKind::Airspeed => Probed::Airspeed.error(x, self.value),
+            WatchKind::Heading => Probed::Heading.error(x, self.value),
             WatchKind::Max(index) => {
                 self.result = self.result.max(x.to_array()[index]);
                 return true;
@@ -129,15 +129,18 @@ const PROBES: usize = 2;
 
 /// What a step tests of an open first-time watch (altitude, airspeed or heading), kept
 /// beside the tracker's every-step fields, so that a step does not read the watch itself
-/// until it finds it.
+/// until it finds it: the watch's test, and its index in the tracker's watches (below
+/// [`MASKED_WATCHES`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Probe {
     value: f64,
     tolerance: f64,
     after_s: f64,
+    probed: Probed,
+    watch: u8,
 }
 
-/// The quantity a [`Probe`] compares with its value.
+/// The quantity a first-time watch compares with its value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(u8)]
 enum Probed {
@@ -156,7 +159,7 @@ impl Probed {
         }
     }
 
-    /// The error [`Watch::update`] tests for this quantity, bit for bit.
+    /// The error a first-time watch (or its [`Probe`]) tests for this quantity.
     #[inline(always)]
     fn error(self, x: &State, value: f64) -> f64 {
         match self {
@@ -189,11 +192,8 @@ pub struct OutcomeTracker {
     /// again.
     open_every_step: OpenWatches,
     done: bool,
-    /// Which probes are live (bit i: probe i), what each compares and the index of its
-    /// watch (below [`MASKED_WATCHES`]).
+    /// Which probes are live (bit i: probe i).
     live_probes: u8,
-    probed: [Probed; PROBES],
-    probed_watch: [u8; PROBES],
     probes: [Probe; PROBES],
     /// The sample's watches: the three autopilot targets, then the declared outcomes.
     pub watches: Box<[Watch]>,
@@ -227,9 +227,7 @@ impl OutcomeTracker {
             watches: watches.into_boxed_slice(),
             open_every_step: 0,
             live_probes: 0,
-            probed: [Probed::Altitude; PROBES],
-            probed_watch: [0; PROBES],
-            probes: [Probe { value: f64::NAN, tolerance: f64::NAN, after_s: f64::NAN }; PROBES],
+            probes: [Probe { value: f64::NAN, tolerance: f64::NAN, after_s: f64::NAN, probed: Probed::Altitude, watch: 0 }; PROBES],
             open_on_evaluation: 0,
             last_time_s: 0.0,
             last_airspeed_mps: x.airspeed_mps,
@@ -257,9 +255,7 @@ impl OutcomeTracker {
         let Some(probed) = Probed::of(watch.kind).filter(|_| free < PROBES) else {
             return false;
         };
-        self.probes[free] = Probe { value: watch.value, tolerance: watch.tolerance, after_s: watch.after_s };
-        self.probed[free] = probed;
-        self.probed_watch[free] = index as u8;
+        self.probes[free] = Probe { value: watch.value, tolerance: watch.tolerance, after_s: watch.after_s, probed, watch: index as u8 };
         self.live_probes |= 1 << free;
         true
     }
@@ -303,11 +299,10 @@ impl OutcomeTracker {
     /// watch's time and its probe dies.
     #[inline(always)]
     fn test_probes(&mut self, x: &State, time_s: f64) {
-        for probe in 0..PROBES {
-            let Probe { value, tolerance, after_s } = self.probes[probe];
-            if self.live_probes & (1 << probe) != 0 && time_s >= after_s && self.probed[probe].error(x, value).abs() <= tolerance {
-                self.watches[usize::from(self.probed_watch[probe])].result = time_s;
-                self.live_probes &= !(1 << probe);
+        for (index, probe) in self.probes.iter().enumerate() {
+            if self.live_probes & (1 << index) != 0 && time_s >= probe.after_s && probe.probed.error(x, probe.value).abs() <= probe.tolerance {
+                self.watches[usize::from(probe.watch)].result = time_s;
+                self.live_probes &= !(1 << index);
             }
         }
     }
