@@ -85,7 +85,7 @@ impl Watch {
             }
             WatchKind::SpeedTarget(_) => return false,
         };
-        if self.result.is_nan() && time_s >= self.after_s && error.abs() <= self.tolerance {
+        if self.result.is_nan() && Probed::reached(time_s, self.after_s, || error, self.tolerance) {
             self.result = time_s;
         }
         self.result.is_nan() && !self.value.is_nan()
@@ -157,6 +157,13 @@ impl Probed {
             WatchKind::Heading => Some(Probed::Heading),
             _ => None,
         }
+    }
+
+    /// The test of a first-time watch (or its [`Probe`]) at `time_s`: at or after its start,
+    /// with its error within its tolerance (the error worked out only after the start).
+    #[inline(always)]
+    fn reached(time_s: f64, after_s: f64, error: impl FnOnce() -> f64, tolerance: f64) -> bool {
+        time_s >= after_s && error().abs() <= tolerance
     }
 
     /// The error a first-time watch (or its [`Probe`]) tests for this quantity.
@@ -300,7 +307,7 @@ impl OutcomeTracker {
     #[inline(always)]
     fn test_probes(&mut self, x: &State, time_s: f64) {
         for (index, probe) in self.probes.iter().enumerate() {
-            if self.live_probes & (1 << index) != 0 && time_s >= probe.after_s && probe.probed.error(x, probe.value).abs() <= probe.tolerance {
+            if self.live_probes & (1 << index) != 0 && Probed::reached(time_s, probe.after_s, || probe.probed.error(x, probe.value), probe.tolerance) {
                 self.watches[usize::from(probe.watch)].result = time_s;
                 self.live_probes &= !(1 << index);
             }
